@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace trailpatch::test {
 
@@ -24,7 +25,10 @@ std::string RequireShared(const std::string& relative) {
 }
 
 std::string ScratchDir(const std::string& name) {
-  const auto base = std::filesystem::temp_directory_path() / "trailpatch_test";
+  // ctest runs every test case as its own process, several at once (-j): a directory per
+  // process keeps two cases of one suite from wiping each other's files.
+  const auto base = std::filesystem::temp_directory_path() / "trailpatch_test" /
+                    std::to_string(static_cast<long>(getpid()));
   const auto dir = base / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);

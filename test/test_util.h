@@ -11,8 +11,8 @@ namespace trailpatch::test {
 std::string SharedDatasets();
 // Asserts (gtest fatal failure) that the path exists and returns it.
 std::string RequireShared(const std::string& relative);
-// A fresh empty directory under $TMPDIR/trailpatch_test/NAME: kept after the test for
-// inspection, wiped when the same test runs again.
+// A fresh empty directory $TMPDIR/trailpatch_test/PID/NAME, private to this test process (ctest
+// runs cases in parallel): kept after the test for inspection.
 std::string ScratchDir(const std::string& name);
 // Base seed for property tests (TRAILPATCH_TEST_SEED or 20140531).
 uint64_t BaseSeed();

@@ -58,7 +58,10 @@ TEST(GeneratorTest, ByteIdenticalForOneAndTwoThreads) {
 
 class GeneratedRecording : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
+  // Generated once per process, in SetUp rather than SetUpTestSuite: an exception there fails
+  // the test, where one in SetUpTestSuite would only mark the cases skipped.
+  void SetUp() override {
+    if (summary_) return;
     dir_ = new std::string(test::ScratchDir("synth_recording"));
     options_ = new SynthOptions(Small(45, 0));
     summary_ = new SynthSummary(GenerateSyntheticTrail(*dir_, *options_));
@@ -67,6 +70,9 @@ class GeneratedRecording : public ::testing::Test {
     delete dir_;
     delete options_;
     delete summary_;
+    dir_ = nullptr;
+    options_ = nullptr;
+    summary_ = nullptr;
   }
   static std::string* dir_;
   static SynthOptions* options_;
