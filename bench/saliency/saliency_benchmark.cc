@@ -2,13 +2,13 @@
 // II-III ~35 ms on one 2.5 GHz core), each beside PCL's equivalent on the same input so the
 // output is also a ratio. Targets (issue): stage I <= 3 ms, stages II-III <= 2 ms and >= 2x faster
 // than PCL's IntegralImageNormalEstimation, neighbourhood <= 20 us per seed; one thread.
-// Run: build/bench/saliency_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Run: build/bench/saliency_benchmark --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true
 //
 // The frame is built here (not by the synth module): a Kinect-like camera 1 m above a trail
 // sloping up 6 deg, pitched 40 deg down (the fixation point is near the image centre), with 60
 // half-buried spherical rocks, ray-cast exactly, plus depth noise 1.5e-3 z^2 m and 1% dropouts.
 #include <benchmark/benchmark.h>
-
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/filters/fast_bilateral.h>
 #include <pcl/point_cloud.h>
@@ -20,8 +20,8 @@
 
 #include "trailpatch/saliency/bilateral.h"
 #include "trailpatch/saliency/downsample.h"
-#include "trailpatch/saliency/normal_batch.h"
 #include "trailpatch/saliency/neighbourhood.h"
+#include "trailpatch/saliency/normal_batch.h"
 #include "trailpatch/saliency/normals.h"
 #include "trailpatch/saliency/preprocess.h"
 #include "trailpatch/saliency/saliency.h"
@@ -145,7 +145,8 @@ void BM_PclFastBilateral(benchmark::State& state) {  // PCL's step 3 on the same
 }
 BENCHMARK(BM_PclFastBilateral)->Unit(benchmark::kMillisecond);
 
-void BM_StagesII_III(benchmark::State& state) {  // Steps 5-9: f, seeds, integral images, N, N_s, DoN, DoNG.
+// Steps 5-9: f, seeds, integral images, N, N_s, DoN, DoNG.
+void BM_StagesII_III(benchmark::State& state) {
   const Scene& s = TheScene();
   IntegralMoments moments;
   size_t seeds = 0;
@@ -166,8 +167,9 @@ void BM_NormalSolvePerWindow(benchmark::State& state) {
   internal::NormalBatch b;
   Rng rng(3, 4);
   for (int i = 0; i < internal::kNormalBatch; ++i) {
-    const double cov[6] = {rng.Uniform(1e-3, 2e-3), rng.Uniform(-1e-4, 1e-4), rng.Uniform(-1e-4, 1e-4),
-                           rng.Uniform(1e-3, 2e-3), rng.Uniform(-1e-4, 1e-4), rng.Uniform(1e-6, 1e-5)};
+    const double cov[6] = {rng.Uniform(1e-3, 2e-3),  rng.Uniform(-1e-4, 1e-4),
+                           rng.Uniform(-1e-4, 1e-4), rng.Uniform(1e-3, 2e-3),
+                           rng.Uniform(-1e-4, 1e-4), rng.Uniform(1e-6, 1e-5)};
     internal::SetLane(&b, i, cov, Eigen::Vector3f(0.1f, 0.2f, 1.5f));
   }
   for (auto _ : state) {
@@ -228,7 +230,8 @@ void BM_Neighbourhood(benchmark::State& state) {
   const std::vector<Eigen::Vector3f> centres = BenchSeeds(s);
   size_t i = 0, points = 0, n = 0;
   for (auto _ : state) {
-    const Neighbourhood h = FindNeighbourhood(s.pre.cloud, s.k, centres[i], i, NeighbourhoodOptions{});
+    const Neighbourhood h =
+        FindNeighbourhood(s.pre.cloud, s.k, centres[i], i, NeighbourhoodOptions{});
     points += h.points.size();
     ++n;
     i = (i + 1) % centres.size();

@@ -1,12 +1,21 @@
 // Speed of `trailpatch synth` (target: >= 20 frames/s for the whole command on 2 cores).
 //   BM_TerrainEvaluate     one analytic h + grad h evaluation (the refinement's unit of work)
 //   BM_RenderFrame         ray cast one 640x480 frame (depth + incidence [+ RGB]), 1 thread
+//   BM_PclRangeImagePlanar PCL's nearest equivalent: z-buffer projection of the terrain sampled
+//                          as a 10 or 3 mm point cloud (the frame's footprint) into a 640x480 range
+//                          image (pcl::RangeImagePlanar). Not exact (no surface between the
+//                          samples: holes close up, aliasing far away), so only a speed ratio.
 //   BM_KinectNoise         noise + dropouts on one rendered frame
 //   BM_WriteFrame          mm quantisation + 16-bit depth PNG + RGB PNG (atomic writes)
 //   BM_SynthRecording      the whole command (terrain, render, noise, PNGs, IMU, footsteps,
 //                          truth) for 60 frames on 2 threads; counter frames_per_s
 #include <benchmark/benchmark.h>
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/range_image/range_image_planar.h>
+
+#include <cmath>
 #include <filesystem>
 #include <memory>
 
@@ -76,11 +85,40 @@ void BM_RenderFrame(benchmark::State& state) {
     fallback += f.fallback_rays;
   }
   state.counters["evals_per_hit"] = static_cast<double>(evals) / std::max<size_t>(hits, 1);
+  state.counters["valid_fraction"] = static_cast<double>(hits) / std::max<size_t>(state.iterations() * f.depth_m.size(), 1);
   state.counters["fallback_per_frame"] = static_cast<double>(fallback) / std::max<size_t>(state.iterations(), 1);
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(std::string(state.range(1) ? "steps" : "rocks") + (rgb ? " depth+rgb" : " depth only"));
 }
 BENCHMARK(BM_RenderFrame)->Args({1, 0})->Args({0, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+
+void BM_PclRangeImagePlanar(benchmark::State& state) {
+  Scene& s = RocksScene();
+  const Eigen::Isometry3d& pose = s.poses[0];
+  const Box2d fp = TerrainRenderer::FrustumFootprint(s.options.intrinsics, pose, s.options.render.max_depth_m);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  const double spacing = state.range(0) * 1e-3;  // [m]
+  for (double y = fp.y_min; y <= fp.y_max; y += spacing)
+    for (double x = fp.x_min; x <= fp.x_max; x += spacing)
+      cloud.push_back(pcl::PointXYZ(static_cast<float>(x), static_cast<float>(y),
+                                    static_cast<float>(s.terrain->Height(x, y))));
+  const Eigen::Affine3f sensor_pose(pose.matrix().cast<float>());
+  const Intrinsics& k = s.options.intrinsics;
+  pcl::RangeImagePlanar image;
+  for (auto _ : state) {
+    image.createFromPointCloudWithFixedSize(cloud, k.width, k.height, static_cast<float>(k.cx),
+                                            static_cast<float>(k.cy), static_cast<float>(k.fx),
+                                            static_cast<float>(k.fy), sensor_pose,
+                                            pcl::RangeImage::CAMERA_FRAME);
+    benchmark::DoNotOptimize(image.points.data());
+  }
+  size_t valid = 0;
+  for (const auto& p : image.points) valid += std::isfinite(p.range);
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.counters["valid_fraction"] = static_cast<double>(valid) / image.points.size();
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PclRangeImagePlanar)->Arg(10)->Arg(3)->Unit(benchmark::kMillisecond);  // Sample spacing [mm].
 
 void BM_KinectNoise(benchmark::State& state) {
   Scene& s = RocksScene();

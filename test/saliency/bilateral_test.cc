@@ -1,7 +1,8 @@
 // Step 3: the bilateral filter. Known answers, NaN handling, edge preservation, and PCL's
 // FastBilateralFilter as the oracle away from invalid pixels.
-#include <gtest/gtest.h>
+#include "trailpatch/saliency/bilateral.h"
 
+#include <gtest/gtest.h>
 #include <pcl/filters/fast_bilateral.h>
 #include <pcl/io/pcd_io.h>
 
@@ -10,7 +11,6 @@
 
 #include "scenes.h"
 #include "test_util.h"
-#include "trailpatch/saliency/bilateral.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
@@ -36,7 +36,7 @@ TEST(Bilateral, InvalidPixelsStayInvalidAndOnlyThey) {
       ++holes;
     }
   in(10, 10) = std::numeric_limits<float>::infinity();  // Non-finite and non-positive values
-  in(11, 10) = 0.0f;                                     // are invalid too.
+  in(11, 10) = 0.0f;                                    // are invalid too.
   in(12, 10) = -1.0f;
   const DepthImage out = BilateralFilterDepth(in);
   ASSERT_GT(holes, 1000);
@@ -103,7 +103,8 @@ void CompareWithPcl(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const std:
 }
 
 TEST(Bilateral, MatchesPclFastBilateralOnRealFrames) {
-  for (const char* name : {"frame_20121214T142255.814212.pcd", "frame_20121214T142256.332395.pcd"}) {
+  for (const char* name :
+       {"frame_20121214T142255.814212.pcd", "frame_20121214T142256.332395.pcd"}) {
     const std::string path =
         test::RequireShared(std::string("pcl-testdata/test/grabber_sequences/pcd/") + name);
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
@@ -118,7 +119,8 @@ TEST(Bilateral, MatchesPclFastBilateralOnASyntheticFrame) {
   Rng rng(test::BaseSeed(), 3);
   const Intrinsics k;
   DepthImage d = test::SphereDepth(k, Eigen::Vector3d(0.1, 0.05, 1.6), 0.35, kInvalidDepth);
-  const DepthImage floor = test::PlaneDepth(k, Eigen::Vector3d(0, -0.7, -0.7).normalized(), -1.0, 4.0);
+  const DepthImage floor =
+      test::PlaneDepth(k, Eigen::Vector3d(0, -0.7, -0.7).normalized(), -1.0, 4.0);
   for (size_t i = 0; i < d.size(); ++i)
     if (!std::isfinite(d.data[i]) || floor.data[i] < d.data[i]) d.data[i] = floor.data[i];
   test::AddNoise(&d, 0.003, &rng);

@@ -1,11 +1,12 @@
 // Step 4: the 2x2 median downsample, its intrinsics and pixel-centre convention, and Stage I.
+#include "trailpatch/saliency/downsample.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "scenes.h"
 #include "test_util.h"
-#include "trailpatch/saliency/downsample.h"
 #include "trailpatch/saliency/preprocess.h"
 #include "trailpatch/util/error.h"
 
@@ -28,13 +29,14 @@ float Block(float a, float b, float c, float d) {
 }
 
 TEST(MedianDownsample, KnownAnswersForEveryValidCount) {
-  EXPECT_FLOAT_EQ(Block(1, 2, 3, 10), 2.5f);      // 4 valid: mean of the middle two.
-  EXPECT_FLOAT_EQ(Block(10, 3, 2, 1), 2.5f);      // Order does not matter.
-  EXPECT_FLOAT_EQ(Block(1, nan, 5, 3), 3.0f);     // 3 valid: the middle one.
-  EXPECT_FLOAT_EQ(Block(nan, 4, nan, 2), 3.0f);   // 2 valid: their mean.
-  EXPECT_FLOAT_EQ(Block(nan, nan, 7, nan), 7.0f); // 1 valid: itself.
+  EXPECT_FLOAT_EQ(Block(1, 2, 3, 10), 2.5f);           // 4 valid: mean of the middle two.
+  EXPECT_FLOAT_EQ(Block(10, 3, 2, 1), 2.5f);           // Order does not matter.
+  EXPECT_FLOAT_EQ(Block(1, nan, 5, 3), 3.0f);          // 3 valid: the middle one.
+  EXPECT_FLOAT_EQ(Block(nan, 4, nan, 2), 3.0f);        // 2 valid: their mean.
+  EXPECT_FLOAT_EQ(Block(nan, nan, 7, nan), 7.0f);      // 1 valid: itself.
   EXPECT_TRUE(std::isnan(Block(nan, nan, nan, nan)));  // None: NaN.
-  EXPECT_FLOAT_EQ(Block(0.0f, -1.0f, 2, std::numeric_limits<float>::infinity()), 2.0f);  // <= 0, inf invalid.
+  EXPECT_FLOAT_EQ(Block(0.0f, -1.0f, 2, std::numeric_limits<float>::infinity()),
+                  2.0f);  // <= 0, inf invalid.
 }
 
 TEST(MedianDownsample, EveryBlockOfARandomImageIsItsMedian) {
@@ -86,7 +88,8 @@ TEST(MedianDownsample, RaysFollowThePixelCentreConvention) {
   EXPECT_DOUBLE_EQ(d.cx, 159.75);  // (320 - 0.5) / 2
   EXPECT_DOUBLE_EQ(d.cy, 119.75);
   // D's pixel (u, v) looks along C's ray through (2u + 0.5, 2v + 0.5), the centre of its block.
-  for (const auto& uv : {Eigen::Vector2i(0, 0), Eigen::Vector2i(159, 119), Eigen::Vector2i(319, 239)}) {
+  for (const auto& uv :
+       {Eigen::Vector2i(0, 0), Eigen::Vector2i(159, 119), Eigen::Vector2i(319, 239)}) {
     const Eigen::Vector2f c = FullResolutionPixel(uv.x(), uv.y());
     EXPECT_FLOAT_EQ(c.x(), 2 * uv.x() + 0.5f);
     const Eigen::Vector3f a = d.Backproject(uv.x(), uv.y(), 1.0f);

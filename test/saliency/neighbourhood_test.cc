@@ -1,8 +1,9 @@
 // Step 11: the neighbourhood search. Never across a depth discontinuity, every point within r,
 // at most n_f, uniform, deterministic per (seed, stream) whatever the thread count; brute force
 // and PCL's OrganizedNeighbor radius search as the oracles for "all points within r".
-#include <gtest/gtest.h>
+#include "trailpatch/saliency/neighbourhood.h"
 
+#include <gtest/gtest.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/search/organized.h>
 
@@ -13,7 +14,6 @@
 
 #include "scenes.h"
 #include "test_util.h"
-#include "trailpatch/saliency/neighbourhood.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
@@ -28,11 +28,13 @@ std::set<std::pair<int, int>> PixelSet(const Neighbourhood& h) {
 }
 
 // All valid pixels within r of c (the ball, ignoring connectivity).
-std::set<std::pair<int, int>> BruteForceBall(const OrganizedCloud& cloud, const Eigen::Vector3f& c, double r) {
+std::set<std::pair<int, int>> BruteForceBall(const OrganizedCloud& cloud, const Eigen::Vector3f& c,
+                                             double r) {
   std::set<std::pair<int, int>> s;
   for (int v = 0; v < cloud.height; ++v)
     for (int u = 0; u < cloud.width; ++u)
-      if (std::isfinite(cloud.at(u, v).z()) && (cloud.at(u, v) - c).squaredNorm() <= r * r) s.emplace(u, v);
+      if (std::isfinite(cloud.at(u, v).z()) && (cloud.at(u, v) - c).squaredNorm() <= r * r)
+        s.emplace(u, v);
   return s;
 }
 
@@ -69,12 +71,14 @@ TEST(Neighbourhood, NeverCrossesA10CmStep) {
       const Neighbourhood h = FindNeighbourhood(cloud, kFull, c, stream, o);
       ExpectWellFormed(h, cloud, c, o);
       ASSERT_EQ(h.points.size(), 400u);
-      for (const Eigen::Vector3f& p : h.points) ASSERT_EQ(p.z() < 1.05f, near_side) << "jumped, seed u " << u;
+      for (const Eigen::Vector3f& p : h.points)
+        ASSERT_EQ(p.z() < 1.05f, near_side) << "jumped, seed u " << u;
     }
     // The other side really is within r: the ball (and PCL's radius search, the paper's step 11)
     // includes it.
     int other = 0;
-    for (const auto& [pu, pv] : BruteForceBall(cloud, c, o.radius_m)) other += (pu < 320) != near_side;
+    for (const auto& [pu, pv] : BruteForceBall(cloud, c, o.radius_m))
+      other += (pu < 320) != near_side;
     EXPECT_GT(other, 1000) << u;
     pcl::Indices idx;
     std::vector<float> d2;
@@ -106,7 +110,8 @@ TEST(Neighbourhood, OnASmoothSurfaceItIsTheWholeBall) {
   NeighbourhoodOptions all;
   all.max_points = 1000000;
   all.max_trials_per_point = 1;
-  for (const auto& uv : {Eigen::Vector2i(320, 240), Eigen::Vector2i(100, 400), Eigen::Vector2i(600, 30)}) {
+  for (const auto& uv :
+       {Eigen::Vector2i(320, 240), Eigen::Vector2i(100, 400), Eigen::Vector2i(600, 30)}) {
     const Eigen::Vector3f c = cloud.at(uv.x(), uv.y());
     const Neighbourhood h = FindNeighbourhood(cloud, kFull, c, 0, all);
     ExpectWellFormed(h, cloud, c, all);
@@ -114,10 +119,12 @@ TEST(Neighbourhood, OnASmoothSurfaceItIsTheWholeBall) {
     const auto ball = BruteForceBall(cloud, c, all.radius_m);
     const auto ours = PixelSet(h);
     std::vector<std::pair<int, int>> missing;
-    std::set_difference(ball.begin(), ball.end(), ours.begin(), ours.end(), std::back_inserter(missing));
+    std::set_difference(ball.begin(), ball.end(), ours.begin(), ours.end(),
+                        std::back_inserter(missing));
     EXPECT_EQ(ours.size(), ball.size()) << uv.transpose();
     for (size_t i = 0; i < std::min<size_t>(missing.size(), 5); ++i)
-      ADD_FAILURE() << "missing " << missing[i].first << "," << missing[i].second << " of ball at " << uv.transpose();
+      ADD_FAILURE() << "missing " << missing[i].first << "," << missing[i].second << " of ball at "
+                    << uv.transpose();
     pcl::Indices idx;
     std::vector<float> d2;
     pcl_search.radiusSearch(pcl::PointXYZ(c.x(), c.y(), c.z()), all.radius_m, idx, d2);
@@ -125,15 +132,16 @@ TEST(Neighbourhood, OnASmoothSurfaceItIsTheWholeBall) {
     for (const auto i : idx) pcl_set.emplace(i % 640, i / 640);
     // PCL estimates its projection from the points, so allow it the odd boundary pixel.
     std::vector<std::pair<int, int>> common;
-    std::set_intersection(ball.begin(), ball.end(), pcl_set.begin(), pcl_set.end(), std::back_inserter(common));
+    std::set_intersection(ball.begin(), ball.end(), pcl_set.begin(), pcl_set.end(),
+                          std::back_inserter(common));
     EXPECT_GE(common.size(), 0.995 * ball.size()) << uv.transpose();
     EXPECT_GE(common.size(), 0.995 * pcl_set.size()) << uv.transpose();
   }
 }
 
 TEST(Neighbourhood, RealFramesStayInsidePclsRadiusResults) {
-  const std::string path =
-      test::RequireShared("pcl-testdata/test/grabber_sequences/pcd/frame_20121214T142256.068683.pcd");
+  const std::string path = test::RequireShared(
+      "pcl-testdata/test/grabber_sequences/pcd/frame_20121214T142256.068683.pcd");
   pcl::PointCloud<pcl::PointXYZ>::Ptr p(new pcl::PointCloud<pcl::PointXYZ>);
   ASSERT_EQ(pcl::io::loadPCDFile(path, *p), 0);
   OrganizedCloud cloud;
@@ -173,7 +181,8 @@ TEST(Neighbourhood, DeterministicPerStreamAndThreadCountIndependent) {
   const OrganizedCloud cloud = BackProject(d, kFull);
   std::vector<Eigen::Vector3f> centres;
   for (int i = 0; i < 300; ++i) {
-    const Eigen::Vector3f c = cloud.at(static_cast<int>(rng.Below(640)), static_cast<int>(rng.Below(480)));
+    const Eigen::Vector3f c =
+        cloud.at(static_cast<int>(rng.Below(640)), static_cast<int>(rng.Below(480)));
     if (std::isfinite(c.z())) centres.push_back(c);
   }
   const NeighbourhoodOptions o;
@@ -218,12 +227,14 @@ TEST(Neighbourhood, SmallIslandsReturnAllTheirPoints) {
   for (int v = 238; v < 243; ++v)
     for (int u = 318; u < 323; ++u) d(u, v) = 1.2f;  // 5x5 valid pixels in a sea of NaN.
   const OrganizedCloud cloud = BackProject(d, kFull);
-  const Neighbourhood h = FindNeighbourhood(cloud, kFull, cloud.at(320, 240), 0, NeighbourhoodOptions{});
+  const Neighbourhood h =
+      FindNeighbourhood(cloud, kFull, cloud.at(320, 240), 0, NeighbourhoodOptions{});
   EXPECT_EQ(h.points.size(), 25u);
   EXPECT_TRUE(h.enumerated);
   EXPECT_EQ(h.start, Eigen::Vector2i(320, 240));
   // No valid pixel near the centre: empty, with no start.
-  const Neighbourhood none = FindNeighbourhood(cloud, kFull, Eigen::Vector3f(1, 1, 2), 0, NeighbourhoodOptions{});
+  const Neighbourhood none =
+      FindNeighbourhood(cloud, kFull, Eigen::Vector3f(1, 1, 2), 0, NeighbourhoodOptions{});
   EXPECT_TRUE(none.points.empty());
   EXPECT_EQ(none.start, Eigen::Vector2i(-1, -1));
 }

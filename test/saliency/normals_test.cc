@@ -1,12 +1,13 @@
 // Step 7: integral-image normals. The eigen solver against Eigen's, window moments against brute
 // force, analytic normals of planes / spheres / paraboloids, NaN handling, and PCL's
 // IntegralImageNormalEstimation (COVARIANCE_MATRIX) as the oracle on real and synthetic clouds.
-#include <gtest/gtest.h>
+#include "trailpatch/saliency/normals.h"
 
-#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/io/pcd_io.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <string>
 
@@ -14,7 +15,6 @@
 #include "test_util.h"
 #include "trailpatch/saliency/downsample.h"
 #include "trailpatch/saliency/normal_batch.h"
-#include "trailpatch/saliency/normals.h"
 #include "trailpatch/saliency/preprocess.h"
 #include "trailpatch/saliency/saliency.h"
 #include "trailpatch/util/error.h"
@@ -40,7 +40,8 @@ TEST(NormalBatch, SmallestEigenvectorMatchesEigenOnRandomMatrices) {
       const double s = std::pow(10.0, rng.Uniform(-8, 0));
       const double l2 = rng.Uniform(0.01, 1.0), l1 = l2 * rng.Uniform(0.0, 0.5);
       m[i] = r * Eigen::Vector3d(l1, l2, 1.0).asDiagonal() * r.transpose() * s;
-      const double cov[6] = {m[i](0, 0), m[i](0, 1), m[i](0, 2), m[i](1, 1), m[i](1, 2), m[i](2, 2)};
+      const double cov[6] = {m[i](0, 0), m[i](0, 1), m[i](0, 2),
+                             m[i](1, 1), m[i](1, 2), m[i](2, 2)};
       internal::SetLane(&b, i, cov, Eigen::Vector3f(0, 0, 1));
     }
     internal::SolveNormalBatch(&b);
@@ -64,7 +65,7 @@ TEST(NormalBatch, SmallestEigenvectorMatchesEigenOnRandomMatrices) {
 TEST(NormalBatch, DegenerateMatricesGiveNoNormal) {
   internal::NormalBatch b;
   internal::FillIdentity(&b);
-  const double line[6] = {1, 1, 1, 1, 1, 1};   // Points on the line x = y = z.
+  const double line[6] = {1, 1, 1, 1, 1, 1};  // Points on the line x = y = z.
   const double zero[6] = {0, 0, 0, 0, 0, 0};
   const double nan[6] = {std::nan(""), 0, 0, 1, 0, 1};
   const double ok[6] = {1, 0, 0, 1, 0, 1e-4};
@@ -86,7 +87,7 @@ TEST(NormalBatch, FastAcosIsAccurate) {
     const float x = i / 100000.0f;
     worst = std::max(worst, std::abs(double(internal::AcosFast(x)) - std::acos(double(x))));
   }
-  EXPECT_LT(worst, 5e-7);  // rad; 3e-5 deg
+  EXPECT_LT(worst, 5e-7);                           // rad; 3e-5 deg
   EXPECT_FLOAT_EQ(internal::AcosFast(1.5f), 0.0f);  // Clamped.
 }
 
@@ -149,10 +150,12 @@ void ExpectAnalyticNormals(const DepthImage& depth,
       const Eigen::Vector2i h = HalfWindowPx(p.z(), 1.0, kDown, o);
       if (u - h.x() < 0 || v - h.y() < 0 || u + h.x() >= cloud.width || v + h.y() >= cloud.height)
         continue;
-      if (m.Window(u - h.x(), v - h.y(), u + h.x(), v + h.y()).count != (2 * h.x() + 1) * (2 * h.y() + 1))
+      if (m.Window(u - h.x(), v - h.y(), u + h.x(), v + h.y()).count !=
+          (2 * h.x() + 1) * (2 * h.y() + 1))
         continue;  // Only windows entirely on the surface.
       const Eigen::Vector3d n = truth(p.cast<double>());
-      if (test::AngleDeg(n, Eigen::Vector3d(-p.cast<double>().normalized())) > max_incidence_deg) continue;
+      if (test::AngleDeg(n, Eigen::Vector3d(-p.cast<double>().normalized())) > max_incidence_deg)
+        continue;
       const TwoScaleNormals t = EstimateTwoScaleNormals(m, cloud, kDown, u, v, o);
       ASSERT_TRUE(t.coarse.ok && t.fine.ok) << what << " at " << u << "," << v;
       const double a = std::max(test::AngleDeg(t.coarse.normal.cast<double>(), n),
@@ -166,10 +169,12 @@ void ExpectAnalyticNormals(const DepthImage& depth,
 }
 
 TEST(Normals, PlanesHaveTheirAnalyticNormal) {
-  for (const Eigen::Vector3d& n : {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0.3, -0.6, -0.7).normalized(),
-                                   Eigen::Vector3d(-0.5, -0.2, -0.6).normalized()}) {
+  for (const Eigen::Vector3d& n :
+       {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0.3, -0.6, -0.7).normalized(),
+        Eigen::Vector3d(-0.5, -0.2, -0.6).normalized()}) {
     const DepthImage d = test::PlaneDepth(kDown, n, n.dot(Eigen::Vector3d(0, 0, 1.5)), 6.0);
-    ExpectAnalyticNormals(d, [&](const Eigen::Vector3d&) { return n; }, 0.05, "plane");
+    ExpectAnalyticNormals(
+        d, [&](const Eigen::Vector3d&) { return n; }, 0.05, "plane");
   }
 }
 
@@ -177,13 +182,14 @@ TEST(Normals, SpheresHaveTheirAnalyticNormal) {
   const Eigen::Vector3d c(0.1, -0.05, 2.6);
   const double r = 1.2;  // A boulder; the normal windows are 10 / 20 cm.
   const DepthImage d = test::SphereDepth(kDown, c, r);
-  ExpectAnalyticNormals(d, [&](const Eigen::Vector3d& p) { return Eigen::Vector3d((p - c) / r); }, 0.5,
-                        "sphere", 25);
+  ExpectAnalyticNormals(
+      d, [&](const Eigen::Vector3d& p) { return Eigen::Vector3d((p - c) / r); }, 0.5, "sphere", 25);
 }
 
 TEST(Normals, ParaboloidsHaveTheirAnalyticNormal) {
   // Bowl, saddle, dome with curvatures up to 0.8 / m (radii >= 1.25 m), seen from 1.4 m.
-  for (const auto& kk : {Eigen::Vector2d(0.8, 0.5), Eigen::Vector2d(0.8, -0.6), Eigen::Vector2d(-0.7, -0.5)}) {
+  for (const auto& kk :
+       {Eigen::Vector2d(0.8, 0.5), Eigen::Vector2d(0.8, -0.6), Eigen::Vector2d(-0.7, -0.5)}) {
     const DepthImage d = test::ParaboloidDepth(kDown, 1.4, kk.x(), kk.y());
     ExpectAnalyticNormals(
         d, [&](const Eigen::Vector3d& p) { return test::ParaboloidNormal(p, kk.x(), kk.y()); }, 0.5,
@@ -198,7 +204,7 @@ TEST(Normals, WindowSizesFollowStep7) {
   EXPECT_EQ(HalfWindowPx(1.4, 1.0, kDown, o), Eigen::Vector2i(19, 19));
   EXPECT_EQ(HalfWindowPx(1.4, 0.5, kDown, o), Eigen::Vector2i(9, 9));
   EXPECT_EQ(HalfWindowPx(3.0, 1.0, kDown, o), Eigen::Vector2i(9, 9));
-  EXPECT_EQ(HalfWindowPx(100.0, 0.5, kDown, o), Eigen::Vector2i(1, 1));   // At least 3x3.
+  EXPECT_EQ(HalfWindowPx(100.0, 0.5, kDown, o), Eigen::Vector2i(1, 1));     // At least 3x3.
   EXPECT_EQ(HalfWindowPx(1e-6, 1.0, kDown, o), Eigen::Vector2i(320, 320));  // At most the image.
   NormalOptions fixed = o;
   fixed.focal_px = 100;
@@ -253,9 +259,11 @@ std::vector<double> AnglesVsPcl(const OrganizedCloud& cloud, int half) {
     for (int u = 0; u < cloud.width; ++u) {
       const pcl::Normal& pn = out.at(u, v);
       if (!std::isfinite(pn.normal_x)) continue;
-      const NormalEstimate e = EstimateNormal(m, u, v, Eigen::Vector2i(half, half), cloud.at(u, v), o);
+      const NormalEstimate e =
+          EstimateNormal(m, u, v, Eigen::Vector2i(half, half), cloud.at(u, v), o);
       if (!e.ok) continue;
-      angles.push_back(test::AngleDeg(e.normal, Eigen::Vector3f(pn.normal_x, pn.normal_y, pn.normal_z)));
+      angles.push_back(
+          test::AngleDeg(e.normal, Eigen::Vector3f(pn.normal_x, pn.normal_y, pn.normal_z)));
     }
   return angles;
 }
@@ -272,7 +280,8 @@ OrganizedCloud LoadPcd(const std::string& name) {
 }
 
 TEST(Normals, MatchPclIntegralImageNormalsOnRealFrames) {
-  for (const char* name : {"frame_20121214T142255.814212.pcd", "frame_20121214T142256.068683.pcd"}) {
+  for (const char* name :
+       {"frame_20121214T142255.814212.pcd", "frame_20121214T142256.068683.pcd"}) {
     const OrganizedCloud full = LoadPcd(name);
     ASSERT_EQ(full.width, 640);
     for (const int half : {4, 12}) {

@@ -1,5 +1,7 @@
 // Stages II-III: the fixation point (step 5), seeds (step 6), DoN / DoNG (steps 8-9) with known
 // answers, per-step counts, and EvaluatePixel agreeing with ComputeSaliency.
+#include "trailpatch/saliency/saliency.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include "scenes.h"
 #include "test_util.h"
 #include "trailpatch/saliency/downsample.h"
-#include "trailpatch/saliency/saliency.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
@@ -30,8 +31,8 @@ TEST(Fixation, KnownAnswerForACameraPitched45DegDown) {
   EXPECT_NEAR(f.x(), 0.0, 1e-12);
   EXPECT_NEAR(f.y(), -0.2 * s, 1e-12);
   EXPECT_NEAR(f.z(), 2.2 * s, 1e-12);
-  EXPECT_NEAR(f.dot(g), 1.0, 1e-12);                      // l_d below the camera,
-  EXPECT_NEAR((f - f.dot(g) * g).norm(), 1.2, 1e-12);     // l_f away horizontally,
+  EXPECT_NEAR(f.dot(g), 1.0, 1e-12);                                 // l_d below the camera,
+  EXPECT_NEAR((f - f.dot(g) * g).norm(), 1.2, 1e-12);                // l_f away horizontally,
   EXPECT_GT((f - f.dot(g) * g).dot(Eigen::Vector3d(0, 0, 1)), 0.0);  // in front.
 }
 
@@ -39,8 +40,9 @@ TEST(Fixation, PointsAheadForAnyPitchAndRoll) {
   Rng rng(test::BaseSeed(), 31);
   for (int i = 0; i < 100; ++i) {
     const double pitch = rng.Uniform(0.1, 1.4), roll = rng.Uniform(-0.5, 0.5);
-    const Eigen::Vector3d g = (Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()) *
-                               GravityPitchedDown(pitch * 180 / M_PI)).normalized();
+    const Eigen::Vector3d g =
+        (Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()) * GravityPitchedDown(pitch * 180 / M_PI))
+            .normalized();
     const Eigen::Vector3d f = FixationPoint(g, FixationOptions{});
     const Eigen::Vector3d horizontal = f - f.dot(g) * g;
     EXPECT_NEAR(f.dot(g), 1.0, 1e-9);
@@ -63,7 +65,8 @@ TEST(Fixation, BadGravityIsAnError) {
 // about the camera's x axis (so its slope relative to gravity is tilt_deg).
 DepthImage TiltedGround(double tilt_deg, double noise_m, Rng* rng) {
   const Eigen::Vector3d g = GravityPitchedDown(40);
-  const Eigen::Vector3d up = Eigen::AngleAxisd(tilt_deg * M_PI / 180, Eigen::Vector3d::UnitX()) * -g;
+  const Eigen::Vector3d up =
+      Eigen::AngleAxisd(tilt_deg * M_PI / 180, Eigen::Vector3d::UnitX()) * -g;
   DepthImage d = test::PlaneDepth(kDown, up, -1.0, 6.0);  // up . p = -1: 1 m below the camera.
   if (noise_m > 0) test::AddNoise(&d, noise_m, rng);
   return d;
@@ -141,7 +144,8 @@ TEST(Saliency, SlopesSteeperThanPhiGAreRemovedAtStep9) {
 TEST(Saliency, DonRemovesSeedsAlongARidgeOnly) {
   const Eigen::Vector3d g = GravityPitchedDown(40);
   const Eigen::Vector3d up = -g, ahead(0, -std::sin(40 * M_PI / 180), std::cos(40 * M_PI / 180));
-  const Eigen::Vector3d ridge_point = FixationPoint(g, FixationOptions{});  // The ridge runs through f.
+  const Eigen::Vector3d ridge_point =
+      FixationPoint(g, FixationOptions{});  // The ridge runs through f.
   const double slope = 45 * M_PI / 180;
   // Faces: normals tilted +-45 deg about the `ahead` axis (the ridge runs forward).
   const Eigen::Vector3d n_left = Eigen::AngleAxisd(slope, ahead) * up;
@@ -195,7 +199,8 @@ TEST(Saliency, SparseWindowsAreRemovedAtStep7NotZeroed) {
   }
   SaliencyOptions o;
   o.normals.min_valid_fraction = 0.05;
-  EXPECT_LT(ComputeSaliency(c, kDown, GravityPitchedDown(40), o).counts.no_normal, r.counts.roi_seeds / 10);
+  EXPECT_LT(ComputeSaliency(c, kDown, GravityPitchedDown(40), o).counts.no_normal,
+            r.counts.roi_seeds / 10);
 }
 
 TEST(Saliency, EvaluatePixelAgreesWithComputeSaliency) {
@@ -203,7 +208,8 @@ TEST(Saliency, EvaluatePixelAgreesWithComputeSaliency) {
   DepthImage d = TiltedGround(10, 0.003, &rng);
   // A rock sitting 5 cm above the ground at the fixation point, 20 cm radius.
   const Eigen::Vector3d g0 = GravityPitchedDown(40);
-  const DepthImage rock = test::SphereDepth(kDown, FixationPoint(g0, FixationOptions{}) - 0.05 * g0, 0.2);
+  const DepthImage rock =
+      test::SphereDepth(kDown, FixationPoint(g0, FixationOptions{}) - 0.05 * g0, 0.2);
   for (size_t i = 0; i < d.size(); ++i)
     if (std::isfinite(rock.data[i]) && rock.data[i] < d.data[i]) d.data[i] = rock.data[i];
   const OrganizedCloud c = BackProject(d, kDown);
@@ -229,13 +235,15 @@ TEST(Saliency, EvaluatePixelAgreesWithComputeSaliency) {
   EXPECT_EQ(EvaluatePixel(c, kDown, m, g, 5, 5).fate, SeedFate::kOutsideRoi);
   OrganizedCloud holes = c;
   holes.at(100, 100) = Eigen::Vector3f::Constant(NAN);
-  EXPECT_EQ(EvaluatePixel(holes, kDown, IntegralMoments(holes), g, 100, 100).fate, SeedFate::kNoPoint);
+  EXPECT_EQ(EvaluatePixel(holes, kDown, IntegralMoments(holes), g, 100, 100).fate,
+            SeedFate::kNoPoint);
   EXPECT_THROW(EvaluatePixel(c, kDown, m, g, 320, 0), Error);
 }
 
 TEST(Saliency, InputErrors) {
   const OrganizedCloud c = BackProject(DepthImage(320, 240, 1.0f), kDown);
-  EXPECT_THROW(ComputeSaliency(c, Intrinsics{}, GravityPitchedDown(40)), Error);  // 640x480 intrinsics
+  EXPECT_THROW(ComputeSaliency(c, Intrinsics{}, GravityPitchedDown(40)),
+               Error);  // 640x480 intrinsics
   EXPECT_THROW(ComputeSaliency(c, kDown, Eigen::Vector3d(0, 0, 0)), Error);
   SaliencyOptions o;
   o.don_max_deg = -1;

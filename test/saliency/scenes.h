@@ -138,8 +138,9 @@ inline Image<uint8_t> FarFromInvalid(const DepthImage& d, int radius) {
   Image<uint8_t> far(d.width, d.height, 0);
   for (int v = radius; v < d.height - radius; ++v)
     for (int u = radius; u < d.width - radius; ++u) {
-      const int n = integral(u + radius + 1, v + radius + 1) - integral(u - radius, v + radius + 1) -
-                    integral(u + radius + 1, v - radius) + integral(u - radius, v - radius);
+      const int n = integral(u + radius + 1, v + radius + 1) -
+                    integral(u - radius, v + radius + 1) - integral(u + radius + 1, v - radius) +
+                    integral(u - radius, v - radius);
       far(u, v) = n == 0;
     }
   return far;

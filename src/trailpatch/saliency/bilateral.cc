@@ -151,9 +151,9 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
   const long gz = static_cast<long>(range_cells) + 1 + 2 * kPad;
   // Layout [iy][ix][iz][value, weight]: z is contiguous so the slice reads (iz, iz + 1) of one
   // column as four adjacent floats.
-  const long zs = 2;            // floats per cell
-  const long xs = gz * zs;      // floats per column
-  const long ys = gx * xs;      // floats per grid row
+  const long zs = 2;        // floats per cell
+  const long xs = gz * zs;  // floats per column
+  const long ys = gx * xs;  // floats per grid row
   std::vector<float> grid(size_t(gy * ys), 0.0f);
   std::vector<float> tmp(grid.size());
 

@@ -46,6 +46,7 @@ constexpr long kMaxBilateralGridCells = 1L << 24;
 // Throws Error for bad options or when the grid would exceed kMaxBilateralGridCells.
 DepthImage BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& options = {});
 // Same, writing into *out (reuses its buffer; out must not alias depth).
-void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& options, DepthImage* out);
+void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& options,
+                          DepthImage* out);
 
 }  // namespace trailpatch

@@ -33,11 +33,16 @@ inline float Median4(float a, float b, float c, float d) {
   SortPair(b, d);
   SortPair(b, c);
   switch (n) {
-    case 4: return 0.5f * (b + c);
-    case 3: return b;
-    case 2: return 0.5f * (a + b);
-    case 1: return a;
-    default: return kInvalidDepth;
+    case 4:
+      return 0.5f * (b + c);
+    case 3:
+      return b;
+    case 2:
+      return 0.5f * (a + b);
+    case 1:
+      return a;
+    default:
+      return kInvalidDepth;
   }
 }
 

@@ -15,7 +15,9 @@ constexpr int kMaxHalf = 255;  // Largest window half side the path table covers
 inline bool ValidPoint(const Eigen::Vector3f& p) { return std::isfinite(p.x() + p.y() + p.z()); }
 
 // a / b rounded half away from zero, b > 0.
-inline int RoundDiv(int a, int b) { return a >= 0 ? (2 * a + b) / (2 * b) : -((-2 * a + b) / (2 * b)); }
+inline int RoundDiv(int a, int b) {
+  return a >= 0 ? (2 * a + b) / (2 * b) : -((-2 * a + b) / (2 * b));
+}
 
 // For every offset d = q - s in [-kMaxHalf, kMaxHalf]^2, the step pred(q) - q as a code
 // (sy + 1) * 3 + (sx + 1). Depends on the offset only, so one table serves every search; built
@@ -32,7 +34,8 @@ const uint8_t* PredecessorTable() {
           sx = RoundDiv(dx * (n - 1), n) - dx;
           sy = RoundDiv(dy * (n - 1), n) - dy;
         }
-        t[size_t(dy + kMaxHalf) * side + (dx + kMaxHalf)] = static_cast<uint8_t>((sy + 1) * 3 + (sx + 1));
+        t[size_t(dy + kMaxHalf) * side + (dx + kMaxHalf)] =
+            static_cast<uint8_t>((sy + 1) * 3 + (sx + 1));
       }
     return t;
   }();
@@ -45,13 +48,16 @@ class Search {
   enum State : uint8_t { kUnknown = 0, kReachable, kCut, kChosen };
 
   Search(const OrganizedCloud& cloud, const Intrinsics& k, const Eigen::Vector3f& centre,
-         const Eigen::Vector2i& start, const Eigen::Vector2i& half,
-         const NeighbourhoodOptions& o)
-      : cloud_(cloud), centre_(centre), su_(start.x()), sv_(start.y()),
+         const Eigen::Vector2i& start, const Eigen::Vector2i& half, const NeighbourhoodOptions& o)
+      : cloud_(cloud),
+        centre_(centre),
+        su_(start.x()),
+        sv_(start.y()),
         r2_(static_cast<float>(o.radius_m * o.radius_m)),
         min_edge_(static_cast<float>(o.min_edge_m)),
         edge_per_z_(static_cast<float>(o.edge_footprints / std::min(k.fx, k.fy))),
-        max_gap_(o.max_gap_px), table_(PredecessorTable()) {
+        max_gap_(o.max_gap_px),
+        table_(PredecessorTable()) {
     u0_ = std::max(0, su_ - half.x());
     u1_ = std::min(cloud.width - 1, su_ + half.x());
     v0_ = std::max(0, sv_ - half.y());
@@ -101,7 +107,8 @@ class Search {
       }
       // The footprint allowance grows with the pixel distance to the anchor (1, sqrt 2, or
       // more across a gap); min_edge_m is a floor.
-      const float span = std::sqrt(static_cast<float>((pu - au) * (pu - au) + (pv - av) * (pv - av)));
+      const float span =
+          std::sqrt(static_cast<float>((pu - au) * (pu - au) + (pv - av) * (pv - av)));
       const float limit = std::max(min_edge_, edge_per_z_ * std::max(p.z(), anchor->z()) * span);
       if ((p - *anchor).squaredNorm() > limit * limit) return Cut(i);
       state_[Index(pu, pv)] = kReachable;
@@ -162,7 +169,8 @@ Neighbourhood Find(const OrganizedCloud& cloud, const Intrinsics& k, const Eigen
     const double h_px = std::ceil(f * r * std::sqrt(1.0 + t * t) / near) + 2.0;
     return static_cast<int>(std::min<double>(h_px, o.max_half_window_px));
   };
-  Search s(cloud, k, c, h.start, Eigen::Vector2i(half(k.fx, c.x() / zc), half(k.fy, c.y() / zc)), o);
+  Search s(cloud, k, c, h.start, Eigen::Vector2i(half(k.fx, c.x() / zc), half(k.fy, c.y() / zc)),
+           o);
 
   Rng rng(o.seed, stream);
   const size_t want = static_cast<size_t>(o.max_points);
@@ -214,8 +222,10 @@ bool NeighbourhoodOptions::Check(std::string* why) const {
   };
   if (!(std::isfinite(radius_m) && radius_m > 0 && radius_m <= 10))
     return fail("neighbourhood.radius_m must be in (0, 10] m");
-  if (max_points < 1 || max_points > 1000000) return fail("neighbourhood.max_points must be in 1..1000000");
-  if (!(std::isfinite(min_edge_m) && min_edge_m >= 0)) return fail("neighbourhood.min_edge_m must be >= 0");
+  if (max_points < 1 || max_points > 1000000)
+    return fail("neighbourhood.max_points must be in 1..1000000");
+  if (!(std::isfinite(min_edge_m) && min_edge_m >= 0))
+    return fail("neighbourhood.min_edge_m must be >= 0");
   if (!(std::isfinite(edge_footprints) && edge_footprints >= 0))
     return fail("neighbourhood.edge_footprints must be >= 0");
   if (!(min_edge_m > 0 || edge_footprints > 0))

@@ -41,19 +41,19 @@
 namespace trailpatch {
 
 struct NeighbourhoodOptions {
-  double radius_m = 0.10;          // [m] r (paper: 10 cm).
-  int max_points = 50;             // n_f (paper: 50).
-  uint64_t seed = 1;               // Rng seed (each search adds its own stream).
-  double min_edge_m = 0.02;        // [m] Neighbouring pixels closer than this are always joined.
-  double edge_footprints = 5.0;    // Or closer than this many pixel footprints z / f.
-  int max_gap_px = 1;              // [px] Invalid pixels a path may step over (0..16).
-  int max_half_window_px = 160;    // [px] Search window half side cap, 1..255 (seeds near the camera).
-  int max_trials_per_point = 8;    // Random draws per wanted point before enumerating the window.
+  double radius_m = 0.10;        // [m] r (paper: 10 cm).
+  int max_points = 50;           // n_f (paper: 50).
+  uint64_t seed = 1;             // Rng seed (each search adds its own stream).
+  double min_edge_m = 0.02;      // [m] Neighbouring pixels closer than this are always joined.
+  double edge_footprints = 5.0;  // Or closer than this many pixel footprints z / f.
+  int max_gap_px = 1;            // [px] Invalid pixels a path may step over (0..16).
+  int max_half_window_px = 160;  // [px] Search window half side cap, 1..255 (near seeds).
+  int max_trials_per_point = 8;  // Random draws per wanted point before enumerating the window.
   bool Check(std::string* why = nullptr) const;
 };
 
 struct Neighbourhood {
-  std::vector<Eigen::Vector3f> points;  // [m] At most max_points, each within radius_m of the centre.
+  std::vector<Eigen::Vector3f> points;  // [m] At most max_points, all within radius_m of c.
   std::vector<Eigen::Vector2i> pixels;  // [px] Their pixels in C, same order (the draw order).
   Eigen::Vector2i start = Eigen::Vector2i(-1, -1);  // [px] Start pixel s; (-1, -1) when none.
   bool enumerated = false;  // The window was enumerated (few reachable points).

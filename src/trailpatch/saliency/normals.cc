@@ -165,9 +165,12 @@ void SolveNormalBatch(NormalBatch* b) {
     // r0 = (m00, a01, a02), r1 = (a01, m11, a12), r2 = (a02, a12, m22).
     const float m00 = a00[i] - l[i], m11 = a11[i] - l[i], m22 = a22[i] - l[i];
     const float e01 = a01[i], e02 = a02[i], e12 = a12[i];
-    const float x01x = e01 * e12 - e02 * m11, x01y = e02 * e01 - m00 * e12, x01z = m00 * m11 - e01 * e01;
-    const float x02x = e01 * m22 - e02 * e12, x02y = e02 * e02 - m00 * m22, x02z = m00 * e12 - e01 * e02;
-    const float x12x = m11 * m22 - e12 * e12, x12y = e12 * e02 - e01 * m22, x12z = e01 * e12 - m11 * e02;
+    const float x01x = e01 * e12 - e02 * m11, x01y = e02 * e01 - m00 * e12,
+                x01z = m00 * m11 - e01 * e01;
+    const float x02x = e01 * m22 - e02 * e12, x02y = e02 * e02 - m00 * m22,
+                x02z = m00 * e12 - e01 * e02;
+    const float x12x = m11 * m22 - e12 * e12, x12y = e12 * e02 - e01 * m22,
+                x12z = e01 * e12 - m11 * e02;
     const float n01 = x01x * x01x + x01y * x01y + x01z * x01z;
     const float n02 = x02x * x02x + x02y * x02y + x02z * x02z;
     const float n12 = x12x * x12x + x12y * x12y + x12z * x12z;
@@ -199,7 +202,8 @@ void SolveNormalBatch(NormalBatch* b) {
 
 Eigen::Vector2i HalfWindowPx(double z_m, double scale, const Intrinsics& intrinsics,
                              const NormalOptions& options) {
-  return internal::WindowSizer(intrinsics, options).Half(static_cast<float>(z_m), static_cast<float>(scale));
+  return internal::WindowSizer(intrinsics, options)
+      .Half(static_cast<float>(z_m), static_cast<float>(scale));
 }
 
 NormalEstimate EstimateNormal(const IntegralMoments& moments, int u, int v,
@@ -229,7 +233,8 @@ TwoScaleNormals EstimateTwoScaleNormals(const IntegralMoments& moments, const Or
   if (u < 0 || v < 0 || u >= cloud.width || v >= cloud.height) return t;
   const Eigen::Vector3f& p = cloud.at(u, v);
   if (!ValidPoint(p)) return t;
-  t.coarse = EstimateNormal(moments, u, v, HalfWindowPx(p.z(), 1.0, intrinsics, options), p, options);
+  t.coarse =
+      EstimateNormal(moments, u, v, HalfWindowPx(p.z(), 1.0, intrinsics, options), p, options);
   t.fine = EstimateNormal(moments, u, v, HalfWindowPx(p.z(), 0.5, intrinsics, options), p, options);
   return t;
 }

@@ -25,8 +25,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <initializer_list>
 #include <algorithm>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <vector>
@@ -50,7 +50,7 @@ struct NormalOptions {
 // Count, mean and covariance (divided by count) of the valid points in a window.
 struct WindowMoments {
   int count = 0;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();       // [m]
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // [m]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // [m^2]
 };
 

@@ -26,8 +26,8 @@ void Preprocess(const DepthImage& depth, const Intrinsics& intrinsics,
                    " px but the intrinsics say " + std::to_string(intrinsics.width) + "x" +
                    std::to_string(intrinsics.height));
   out->intrinsics = intrinsics;
-  BilateralFilterDepth(depth, options.bilateral, &out->depth_m);       // Step 3.
-  BackProject(out->depth_m, intrinsics, &out->cloud);                  // Step 2 on the result.
+  BilateralFilterDepth(depth, options.bilateral, &out->depth_m);  // Step 3.
+  BackProject(out->depth_m, intrinsics, &out->cloud);             // Step 2 on the result.
   out->down_intrinsics = DownsampleIntrinsics(intrinsics, options.downsample);
   MedianDownsample(out->depth_m, options.downsample, &out->down_depth_m);  // Step 4.
   BackProject(out->down_depth_m, out->down_intrinsics, &out->down_cloud);

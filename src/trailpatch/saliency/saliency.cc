@@ -61,15 +61,17 @@ void MeasureBatch(const IntegralMoments& moments, const internal::WindowSizer& s
   for (int lane = 0; lane < kLanes; ++lane) {
     const int j = lane % kSeedsPerBatch;
     double cov[6] = {1, 0, 0, 1, 0, 1};  // Identity for lanes without a window (ignored).
-    if (enough[lane]) enough[lane] = IntegralMoments::Covariance(corners[lane], cov) >= needed[lane];
+    if (enough[lane])
+      enough[lane] = IntegralMoments::Covariance(corners[lane], cov) >= needed[lane];
     internal::SetLane(&b, lane, cov, j < n ? seeds[j].point : Eigen::Vector3f(0, 0, 1));
   }
   internal::SolveNormalBatch(&b);
   // Steps 8-9 on all lanes at once (vectorisable), then the records.
-  float dot_don[kSeedsPerBatch], dot_dong[kSeedsPerBatch], don[kSeedsPerBatch], dong[kSeedsPerBatch];
+  float dot_don[kSeedsPerBatch], dot_dong[kSeedsPerBatch], don[kSeedsPerBatch],
+      dong[kSeedsPerBatch];
   for (int j = 0; j < kSeedsPerBatch; ++j) {
     const int f = j + kSeedsPerBatch;
-    dot_dong[j] = b.nx[j] * up.x() + b.ny[j] * up.y() + b.nz[j] * up.z();  // -N . g
+    dot_dong[j] = b.nx[j] * up.x() + b.ny[j] * up.y() + b.nz[j] * up.z();    // -N . g
     dot_don[j] = b.nx[j] * b.nx[f] + b.ny[j] * b.ny[f] + b.nz[j] * b.nz[f];  // N . N_s
     dong[j] = internal::AcosFast(dot_dong[j]) * static_cast<float>(kDegPerRad);
     don[j] = internal::AcosFast(dot_don[j]) * static_cast<float>(kDegPerRad);
@@ -84,15 +86,25 @@ void MeasureBatch(const IntegralMoments& moments, const internal::WindowSizer& s
     }
     if (has_ns) s.normal_small = Eigen::Vector3f(b.nx[f], b.ny[f], b.nz[f]);
     if (has_n && has_ns) s.don_deg = don[j];
-    if (!has_n || !has_ns) s.fate = SeedFate::kNoNormal;     // Step 7.
-    else if (dot_don[j] < cos_don) s.fate = SeedFate::kDon;     // Step 8: N^T N_s < cos(phi_d).
-    else if (dot_dong[j] < cos_dong) s.fate = SeedFate::kDong;  // Step 9: -N^T g < cos(phi_g).
-    else s.fate = SeedFate::kKept;
+    if (!has_n || !has_ns)
+      s.fate = SeedFate::kNoNormal;  // Step 7.
+    else if (dot_don[j] < cos_don)
+      s.fate = SeedFate::kDon;  // Step 8: N^T N_s < cos(phi_d).
+    else if (dot_dong[j] < cos_dong)
+      s.fate = SeedFate::kDong;  // Step 9: -N^T g < cos(phi_g).
+    else
+      s.fate = SeedFate::kKept;
     if (!counts) continue;
     switch (s.fate) {
-      case SeedFate::kNoNormal: ++counts->no_normal; break;
-      case SeedFate::kDon: ++counts->removed_don; break;
-      case SeedFate::kDong: ++counts->removed_dong; break;
+      case SeedFate::kNoNormal:
+        ++counts->no_normal;
+        break;
+      case SeedFate::kDon:
+        ++counts->removed_don;
+        break;
+      case SeedFate::kDong:
+        ++counts->removed_dong;
+        break;
       default:
         ++counts->kept;
         kept->push_back(first_index + j);
@@ -107,8 +119,10 @@ bool FixationOptions::Check(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!(std::isfinite(l_d_m) && std::abs(l_d_m) <= 100)) return fail("fixation.l_d_m must be in [-100, 100] m");
-  if (!(std::isfinite(l_f_m) && std::abs(l_f_m) <= 100)) return fail("fixation.l_f_m must be in [-100, 100] m");
+  if (!(std::isfinite(l_d_m) && std::abs(l_d_m) <= 100))
+    return fail("fixation.l_d_m must be in [-100, 100] m");
+  if (!(std::isfinite(l_f_m) && std::abs(l_f_m) <= 100))
+    return fail("fixation.l_f_m must be in [-100, 100] m");
   if (!(std::isfinite(roi_radius_m) && roi_radius_m > 0 && roi_radius_m <= 100))
     return fail("fixation.roi_radius_m must be in (0, 100] m");
   return true;
@@ -120,20 +134,29 @@ bool SaliencyOptions::Check(std::string* why) const {
     return false;
   };
   if (!fixation.Check(why) || !normals.Check(why)) return false;
-  if (!(don_max_deg >= 0 && don_max_deg <= 180)) return fail("saliency.don_max_deg must be in [0, 180]");
-  if (!(dong_max_deg >= 0 && dong_max_deg <= 180)) return fail("saliency.dong_max_deg must be in [0, 180]");
-  if (downsample_factor < 1 || downsample_factor > 8) return fail("saliency.downsample_factor must be in 1..8");
+  if (!(don_max_deg >= 0 && don_max_deg <= 180))
+    return fail("saliency.don_max_deg must be in [0, 180]");
+  if (!(dong_max_deg >= 0 && dong_max_deg <= 180))
+    return fail("saliency.dong_max_deg must be in [0, 180]");
+  if (downsample_factor < 1 || downsample_factor > 8)
+    return fail("saliency.downsample_factor must be in 1..8");
   return true;
 }
 
 const char* ToString(SeedFate fate) {
   switch (fate) {
-    case SeedFate::kKept: return "kept";
-    case SeedFate::kNoPoint: return "no_point";
-    case SeedFate::kOutsideRoi: return "outside_roi";
-    case SeedFate::kNoNormal: return "no_normal";
-    case SeedFate::kDon: return "don";
-    case SeedFate::kDong: return "dong";
+    case SeedFate::kKept:
+      return "kept";
+    case SeedFate::kNoPoint:
+      return "no_point";
+    case SeedFate::kOutsideRoi:
+      return "outside_roi";
+    case SeedFate::kNoNormal:
+      return "no_normal";
+    case SeedFate::kDon:
+      return "don";
+    case SeedFate::kDong:
+      return "dong";
   }
   return "unknown";
 }
@@ -142,8 +165,8 @@ Eigen::Vector3d FixationPoint(const Eigen::Vector3d& g, const FixationOptions& o
   std::string why;
   if (!options.Check(&why)) ThrowError("", 0, "FixationOptions", why);
   if (!(g.allFinite() && std::abs(g.norm() - 1.0) <= 1e-3))
-    ThrowError("", 0, "gravity_in_cam", "must be a finite unit vector (got norm " +
-                                            std::to_string(g.norm()) + ")");
+    ThrowError("", 0, "gravity_in_cam",
+               "must be a finite unit vector (got norm " + std::to_string(g.norm()) + ")");
   // Step 5: f = l_d g + l_f ([1 0 0]^T x g).
   return options.l_d_m * g + options.l_f_m * Eigen::Vector3d::UnitX().cross(g);
 }
@@ -201,7 +224,8 @@ SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsic
     }
   if (measured < r.seeds.size())
     MeasureBatch(moments, sizer, o, up, cos_don, cos_dong, &r.seeds[measured],
-                 static_cast<int>(r.seeds.size() - measured), &c, &r.kept, static_cast<int>(measured));
+                 static_cast<int>(r.seeds.size() - measured), &c, &r.kept,
+                 static_cast<int>(measured));
   c.roi_seeds = static_cast<int>(r.seeds.size());
   return r;
 }

@@ -35,7 +35,8 @@ struct FixationOptions {
 };
 
 // Step 5. gravity_in_cam must be a finite unit vector (|g| within 1e-3 of 1), else Error.
-Eigen::Vector3d FixationPoint(const Eigen::Vector3d& gravity_in_cam, const FixationOptions& options);
+Eigen::Vector3d FixationPoint(const Eigen::Vector3d& gravity_in_cam,
+                              const FixationOptions& options);
 
 struct SaliencyOptions {
   FixationOptions fixation;  // Stage II.
@@ -56,7 +57,8 @@ enum class SeedFate : uint8_t {
   kDon,         // Step 8.
   kDong,        // Step 9.
 };
-const char* ToString(SeedFate fate);  // "kept", "no_point", "outside_roi", "no_normal", "don", "dong"
+// "kept", "no_point", "outside_roi", "no_normal", "don", "dong".
+const char* ToString(SeedFate fate);
 
 struct Seed {
   static constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -65,7 +67,7 @@ struct Seed {
   // (downsample.h). The seed's point projects there with C's intrinsics.
   Eigen::Vector2f pixel_full = Eigen::Vector2f::Zero();
   Eigen::Vector3f point = Eigen::Vector3f::Constant(kNaN);         // [m] D's point, camera frame.
-  float fixation_distance_m = kNaN;                                 // [m] |point - f| (DtFP).
+  float fixation_distance_m = kNaN;                                // [m] |point - f| (DtFP).
   Eigen::Vector3f normal = Eigen::Vector3f::Constant(kNaN);        // N, unit, toward the camera.
   Eigen::Vector3f normal_small = Eigen::Vector3f::Constant(kNaN);  // N_s.
   float don_deg = kNaN;   // [deg] angle(N, N_s); NaN without both normals.
@@ -99,7 +101,8 @@ SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsic
                                const SaliencyOptions& options = {});
 SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsics& down_intrinsics,
                                const IntegralMoments& moments,
-                               const Eigen::Vector3d& gravity_in_cam, const SaliencyOptions& options);
+                               const Eigen::Vector3d& gravity_in_cam,
+                               const SaliencyOptions& options);
 
 // Steps 5-9 at one pixel (u, v) of D, whether or not it is a seed: for the human-selected
 // footholds (the annotated full-resolution pixel maps to D by DownsampledPixel()). The fate

@@ -320,8 +320,9 @@ void TerrainRenderer::Render(const Eigen::Isometry3d& world_from_cam, RenderedFr
       // f(t) = ray height above h; f' = d_z - grad h . d_xy; f'' = -d_xy^T Hess h d_xy.
       double df = 0, d2f = 0;
       bool have_hessian = false;
-      // The first evaluation skips the Hessian (most pixels need no second one), later ones
-      // take it for Halley's step.
+      // The first evaluation takes the Hessian only near rocks and steps (M > 1 /m), where it
+      // is needed for Halley's step and to carry the normal to the final point; on open ground
+      // one plain evaluation is enough. Later evaluations always take it.
       auto eval = [&](double t, bool hessian) {
         terrain_->Evaluate(o.x() + t * d.x(), o.y() + t * d.y(), &p, hessian);
         ++out->evaluations;
@@ -331,7 +332,7 @@ void TerrainRenderer::Render(const Eigen::Isometry3d& world_from_cam, RenderedFr
         return o.z() + t * d.z() - p.height_m;
       };
       double t = t_up;
-      double f = eval(t, false);
+      double f = eval(t, M_local > 1.0);
       double t_lo = -1, t_hi = -1;  // Bracket once known: f(t_lo) > 0 > f(t_hi).
       bool done = false, fallback = false;
       for (int it = 0; it < kMaxNewton; ++it) {

@@ -12,11 +12,16 @@
 //     mesh are rasterised with a z-buffer (fixed-point edge functions, 1/256 px: watertight),
 //     giving per pixel t_up, the first crossing of the lifted mesh. Since mesh >= h, the ray is
 //     still above h at t_up and the first root of f(t) = o_z + t d_z - h(o_xy + t d_xy) is >= t_up.
-//  2. Exact refinement. Safeguarded Newton on the analytic f from t_up (bracketing once f
-//     changes sign) to |f| <= tolerance_m. Where Newton cannot be trusted (the ray leaves the
-//     surface, f' >= 0, or wanders > 5 cm) the pixel falls back to Terrain::IntersectRay (exact
-//     Lipschitz marching) from t_up. Occlusion is handled by stage 1: the z-buffer keeps the
-//     nearest crossing, so a pixel behind a rock sees the rock.
+//  2. Exact refinement on the analytic surface from t_up: Newton's step after a first plain
+//     evaluation on open ground, Halley's (f'' = -d_xy^T Hess h d_xy) near rocks and steps,
+//     bracketed once f changes sign, to |f| <= tolerance_m. An evaluation is skipped when the
+//     bound M of the pixel's block proves the last step already lands within the tolerance
+//     (|f(t + s)| <= M |d_xy|^2 s^2); the normal is then carried along with the Hessian. Most
+//     ground pixels need one evaluation, rock pixels two (measured: ~1.5 per pixel). Where
+//     Newton cannot be trusted (the ray leaves the surface, f' >= 0, at a silhouette the lifted
+//     mesh grazed, or it wanders > 5 cm) the pixel falls back to Terrain::IntersectRay (exact
+//     Lipschitz marching) from t_up. Occlusion comes from stage 1: the z-buffer keeps the nearest
+//     crossing, so a pixel behind a rock sees the rock.
 //
 // Shading (for a human annotator, not photometry): Lambert with a fixed sun, albedo brown for
 // ground and grey for rock (blend on the rock height term), modulated by two octaves of value

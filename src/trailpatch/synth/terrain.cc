@@ -552,8 +552,9 @@ bool Terrain::IntersectRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
   const double dxy = std::hypot(d.x(), d.y());
   // Sphere tracing with a slope bound L valid over a window of the ray: inside the window f
   // (the ray's height above h) falls at most at rate L |d_xy| - d_z, so a step of f / rate
-  // cannot cross the surface. Windows are kWindowM long (in t); L is recomputed per window.
-  constexpr double kWindowM = 0.05;
+  // cannot cross the surface. Windows are kWindowM long (in t; short, so that one steep feature
+  // such as a step edge only slows the march near it); L is recomputed per window.
+  constexpr double kWindowM = 0.02;
   // Features shorter than this along the ray may be stepped over (documented in the header).
   constexpr double kMinStep = 1e-5;
   double t = t_min, ft = f(t, nullptr);

@@ -159,7 +159,7 @@ class Terrain {
   double HessianBound(double x0, double x1, double y0, double y1) const;
 
   // First intersection t in [t_min, t_max] of the ray origin + t dir (dir unit) with the surface,
-  // by conservative sphere tracing on local slope bounds (SlopeBound over 5 cm windows of the
+  // by conservative sphere tracing on local slope bounds (SlopeBound over 2 cm windows of the
   // ray), then bracketed Newton to `tol_m` in height. Steps are at least 1e-5 m, so only a
   // feature shorter than 10 um along the ray could be missed. Exact but slow (tens to hundreds
   // of evaluations): for single rays, reference renders and the renderer's hard pixels.

@@ -11,7 +11,8 @@
 //   annotations/footsteps.json   the visible footholds as (frame, pixel) annotations
 //
 // Deterministic: the same options give byte-identical files for any thread count (frames are
-// rendered in parallel, each with its own Rng(seed, frame index)).
+// rendered in parallel, each with its own Rng(seed, frame index)). `threads` workers render; two
+// more threads write the PNGs behind them, so fsync waits do not idle a core.
 #pragma once
 
 #include <Eigen/Geometry>
