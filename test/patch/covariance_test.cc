@@ -3,6 +3,7 @@
 // diagonal, for the unweighted fit (sandwich form) and the weighted one.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <vector>

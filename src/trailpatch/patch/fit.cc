@@ -156,6 +156,7 @@ struct LineModel {
   static constexpr int N = 6;
   using Vec = Eigen::Matrix<double, N, 1>;
   Eigen::Vector3d line;
+  bool spin = true;  // Turning about z (off only for the covariance of circular / plane patches).
   struct Lin {
     Eigen::Vector3d line_local;  // R^T line.
   };
@@ -170,6 +171,7 @@ struct LineModel {
     j[0] = 0.5 * t.q.x() * t.q.x();
     j[1] = 0.5 * t.q.y() * t.q.y();
     j.segment<3>(2) = t.g.cross(t.q);
+    if (!spin) j[4] = 0.0;
     j[5] = -t.g.dot(lin.line_local);
     return j;
   }
@@ -531,14 +533,14 @@ Coverage CoverageImpl(const Patch& patch, size_t n, const LocalU& local_u, int c
 // --- Step 10 ------------------------------------------------------------------------------
 
 // Pseudo-inverse of a symmetric PSD matrix, eigenvalues below 1e-10 of the largest dropped.
-template <int N>
-Eigen::Matrix<double, N, N> PseudoInverse(const Eigen::Matrix<double, N, N>& A, int* rank) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(A);
-  const auto& ev = es.eigenvalues();
+// (Dynamic size: one instantiation of the iterative eigensolver serves both models.)
+Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& A, int* rank) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
+  const Eigen::VectorXd& ev = es.eigenvalues();
   const double top = std::max(ev.maxCoeff(), 0.0);
-  Eigen::Matrix<double, N, 1> inv = Eigen::Matrix<double, N, 1>::Zero();
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(ev.size());
   *rank = 0;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < ev.size(); ++i) {
     if (top > 0.0 && ev[i] > 1e-10 * top) {
       inv[i] = 1.0 / ev[i];
       ++*rank;
@@ -579,7 +581,7 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
     if (on_line) Gc.noalias() -= (w[i] * j) * gw.transpose();
   }
   int rank = 0;
-  const Mat Hinv = PseudoInverse<N>(H, &rank);
+  const Mat Hinv = PseudoInverse(H, &rank);
   const Eigen::Vector3d n0 = nb.pca_vectors.col(0);
   const double t_line = s.c.dot(n0);
   const Eigen::Matrix3d Jrinv = RightJacobianInverseSO3(r);
@@ -628,31 +630,14 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
 
 // --- The whole fit --------------------------------------------------------------------------
 
-template <typename P>
-PatchFit FitImpl(const P* points, size_t n, const FitOptions& options,
-                 const Eigen::Matrix3d* point_covariances, bool guess_only) {
+// Steps 2-10 on points already centred on their centroid m (FitImpl below does step 1).
+PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
+                    const FitOptions& options, const Eigen::Matrix3d* point_covariances,
+                    bool guess_only) {
   PatchFit fit;
   fit.num_points = static_cast<int>(std::min<size_t>(n, std::numeric_limits<int>::max()));
-  for (size_t i = 0; i < n; ++i) {
-    if (!points[i].allFinite() || (point_covariances && !point_covariances[i].allFinite())) {
-      fit.status = FitStatus::kNonFiniteInput;
-      return fit;
-    }
-  }
-  if (n < 6) {
-    fit.status = FitStatus::kTooFewPoints;
-    return fit;
-  }
-  // Centre on the centroid (long double sum: order-independent digits for large n are not
-  // needed, plain double keeps results identical across runs).
-  Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < n; ++i) m += points[i].template cast<double>();
-  m /= static_cast<double>(n);
-  SmallBuffer<Eigen::Vector3d> q(n);
-  for (size_t i = 0; i < n; ++i) q[i] = points[i].template cast<double>() - m;
-
   Neighbourhood nb;
-  nb.q = q.data();
+  nb.q = q;
   nb.n = n;
   nb.m = m;
   nb.viewpoint_c = options.viewpoint - m;
@@ -668,8 +653,7 @@ PatchFit FitImpl(const P* points, size_t n, const FitOptions& options,
   SmallBuffer<Eigen::Matrix3d> model_cov(need_cov && !point_covariances ? n : 0);
   const Eigen::Matrix3d* cov = point_covariances;
   if (need_cov && !cov) {
-    for (size_t i = 0; i < n; ++i)
-      model_cov[i] = options.noise.Covariance(points[i].template cast<double>(), options.viewpoint);
+    for (size_t i = 0; i < n; ++i) model_cov[i] = options.noise.Covariance(q[i] + m, options.viewpoint);
     cov = model_cov.data();
   }
   SmallBuffer<double> weights(options.weighted ? n : 0);
@@ -772,11 +756,18 @@ PatchFit FitImpl(const P* points, size_t n, const FitOptions& options,
   fit.coverage_cells = coverage.cells;
 
   if (options.compute_covariance && !guess_only) {
+    // A circular or plane patch is by its type symmetric about its normal: that turn is a gauge
+    // freedom (its Jacobian column, (kx - ky) x y, only carries the noise in kx - ky) and is
+    // left out, showing as covariance_rank 5 (line) / 7 (free).
+    const bool spin = type != SurfaceType::kCircular && type != SurfaceType::kPlane;
     if (on_line) {
-      Covariance(line_model, true, s, nb, cov, options.weighted, patch.r, &fit);
+      LineModel line = line_model;
+      line.spin = spin;
+      Covariance(line, true, s, nb, cov, options.weighted, patch.r, &fit);
     } else {
-      FreeModel all;  // Every direction, gauge ones included (they show as rank < 8).
+      FreeModel all;  // Every other direction, gauge ones included (they show as rank < 8).
       all.rho = nb.rho;
+      all.spin = spin;
       Covariance(all, false, s, nb, cov, options.weighted, patch.r, &fit);
     }
   }
@@ -794,6 +785,32 @@ PatchFit FitImpl(const P* points, size_t n, const FitOptions& options,
   }
   fit.status = converged ? FitStatus::kOk : FitStatus::kNotConverged;
   return fit;
+}
+
+// Step 1 and the centring, for either point type.
+template <typename P>
+PatchFit FitImpl(const P* points, size_t n, const FitOptions& options,
+                 const Eigen::Matrix3d* point_covariances, bool guess_only) {
+  PatchFit fit;
+  fit.num_points = static_cast<int>(std::min<size_t>(n, std::numeric_limits<int>::max()));
+  for (size_t i = 0; i < n; ++i) {
+    if (!points[i].allFinite() || (point_covariances && !point_covariances[i].allFinite())) {
+      fit.status = FitStatus::kNonFiniteInput;
+      return fit;
+    }
+  }
+  if (n < 6) {
+    fit.status = FitStatus::kTooFewPoints;
+    return fit;
+  }
+  // Centred coordinates keep the digits of a patch 1-2 m from the sensor (plain sequential sums:
+  // identical results on every run and thread count).
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < n; ++i) m += points[i].template cast<double>();
+  m /= static_cast<double>(n);
+  SmallBuffer<Eigen::Vector3d> q(n);
+  for (size_t i = 0; i < n; ++i) q[i] = points[i].template cast<double>() - m;
+  return FitCentred(q.data(), n, m, options, point_covariances, guess_only);
 }
 
 }  // namespace
