@@ -1,6 +1,82 @@
-// Placeholder while the command is written (replaced in the same change).
+// trailpatch fit --points FILE [--json] [--covariance]: one curved contact patch (Step 12, then
+// the validation of Steps 13-15) fitted to the points of a .pcd, .ply or .csv file given in the
+// sensor's frame, so the normal faces the frame's origin. Exit status 0 when the patch is ok, 1
+// when the fit ran but its status is a failure or a rejection (the status says which), 2 for bad
+// input or options.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
 #include "commands.h"
+#include "trailpatch/patch/fit.h"
+#include "trailpatch/patch/serialize.h"
+#include "trailpatch/sensor/point_file.h"
+#include "trailpatch/util/arg_parser.h"
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/json_io.h"
+
 namespace trailpatch {
-int RunFit(int, char**) { throw Error("trailpatch fit: not written yet"); }
+
+int RunFit(int argc, char** argv) {
+  ArgParser args("fit", "--points FILE [--json] [--covariance]");
+  args.AddRequired("points", "point file: .pcd, .ply or .csv (header x,y,z; extra columns ignored)");
+  args.AddFlag("json", "print one JSON object");
+  args.AddFlag("covariance", "also compute the covariance of (k, r, c) (Kinect noise model)");
+  args.AddFlag("weighted", "IROS 2011 weighted fit with the Kinect noise model");
+  args.AddOption("center", "vertex model: auto, free or centroid_line", "auto");
+  args.AddOption("curvature-tolerance", "surface type tolerance [1/m]", "0.1");
+  args.AddFlag("no-validation", "report the fit's status without Steps 13-15");
+  if (!args.Parse(argc, argv)) return 0;
+
+  FitOptions options;
+  options.compute_covariance = args.Flag("covariance");
+  options.weighted = args.Flag("weighted");
+  if (!ParseCenterMode(args.Get("center"), &options.center))
+    ThrowError("trailpatch fit", 0, "--center",
+               "expected auto, free or centroid_line, got '" + args.Get("center") + "'");
+  options.curvature_tolerance_per_m = args.GetDouble("curvature-tolerance");
+  std::string why;
+  if (!options.Check(&why)) ThrowError("trailpatch fit", 0, "options", why);
+
+  const std::string path = args.Get("points");
+  const PointFile file = ReadPointFile(path);
+  const PatchFit fit =
+      args.Flag("no-validation")
+          ? FitPatch(file.points, options)
+          : FitAndValidatePatch(file.points.data(), file.points.size(), options, ValidationOptions());
+
+  if (args.Flag("json")) {
+    Json j = PatchFitToJson(fit, options.compute_covariance);
+    j["points_file"] = path;
+    j["format"] = file.format;
+    j["skipped_invalid_points"] = file.skipped_invalid;
+    std::cout << DumpJson(j);
+    return fit.ok() ? 0 : 1;
+  }
+  const Patch& p = fit.patch;
+  const Eigen::Vector3d n = p.Normal();
+  std::printf("points      %s (%s, %zu points, %zu invalid skipped)\n", path.c_str(),
+              file.format.c_str(), file.points.size(), file.skipped_invalid);
+  std::printf("status      %s (%d LM iterations)\n", FitStatusName(fit.status), fit.iterations);
+  std::printf("surface     %s, boundary %s\n", SurfaceTypeName(p.surface), BoundaryTypeName(p.boundary));
+  std::printf("k           %.6g %.6g 1/m (kmin %.6g, kmax %.6g)\n", p.k.x(), p.k.y(), p.kmin(), p.kmax());
+  std::printf("r           %.9g %.9g %.9g rad\n", p.r.x(), p.r.y(), p.r.z());
+  std::printf("center      %.9g %.9g %.9g m\n", p.c.x(), p.c.y(), p.c.z());
+  std::printf("normal      %.9g %.9g %.9g\n", n.x(), n.y(), n.z());
+  std::printf("d           %.6g %.6g m\n", p.d.x(), p.d.y());
+  std::printf("residual    %.6g m RMS (Euclidean), %.6g m (algebraic)\n", fit.residual_rms_m,
+              fit.algebraic_rms_m);
+  std::printf("coverage    %.3f (%d of %d cells)\n", fit.coverage, fit.coverage_good_cells,
+              fit.coverage_cells);
+  if (fit.has_covariance) {
+    static const char* kNames[8] = {"kx", "ky", "rx", "ry", "rz", "cx", "cy", "cz"};
+    std::printf("sd          ");
+    for (int i = 0; i < 8; ++i)
+      std::printf("%s %.3g%s", kNames[i], std::sqrt(fit.covariance(i, i)), i < 7 ? ", " : "");
+    std::printf(" (rank %d)\n", fit.covariance_rank);
+  }
+  return fit.ok() ? 0 : 1;
+}
+
 }  // namespace trailpatch

@@ -71,6 +71,35 @@ Patch PatchFromJson(const JsonReader& j) {
   return p;
 }
 
+Json PatchFitToJson(const PatchFit& fit, bool with_covariance) {
+  Json j = PatchToJson(fit.patch);
+  j["status"] = FitStatusName(fit.status);
+  j["num_points"] = fit.num_points;
+  j["iterations"] = fit.iterations;
+  j["residual_rms_m"] = fit.residual_rms_m;
+  j["algebraic_rms_m"] = fit.algebraic_rms_m;
+  j["coverage"] = fit.coverage;
+  j["coverage_good_cells"] = fit.coverage_good_cells;
+  j["coverage_cells"] = fit.coverage_cells;
+  j["center_on_centroid_line"] = fit.center_on_centroid_line;
+  if (with_covariance) {
+    auto rows = [](const auto& m) {
+      Json a = Json::array();
+      for (int r = 0; r < m.rows(); ++r) {
+        Json row = Json::array();
+        for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+        a.push_back(row);
+      }
+      return a;
+    };
+    j["covariance"] = rows(fit.covariance);
+    j["covariance_rank"] = fit.covariance_rank;
+    j["normal_covariance"] =
+        rows(fit.has_covariance ? fit.NormalCovariance() : Eigen::Matrix3d::Zero().eval());
+  }
+  return j;
+}
+
 PackedPatch PackPatch(const Patch& patch) {
   const double v[8] = {patch.k.x(), patch.k.y(), patch.r.x(), patch.r.y(),
                        patch.r.z(), patch.c.x(), patch.c.y(), patch.c.z()};

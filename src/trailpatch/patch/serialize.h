@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "trailpatch/patch/fit.h"
 #include "trailpatch/patch/patch.h"
 #include "trailpatch/util/json_io.h"
 
@@ -18,6 +19,14 @@ Json PatchToJson(const Patch& patch);
 // Reads the fields PatchToJson writes; the derived ones are accepted and ignored. Throws Error
 // naming the file and field on a missing, mistyped, non-finite or unknown field.
 Patch PatchFromJson(const JsonReader& j);
+
+// A fit result (`trailpatch fit --json`): {"status" (FitStatusName), the PatchToJson fields,
+//  "num_points", "iterations", "residual_rms_m", "algebraic_rms_m", "coverage",
+//  "coverage_good_cells", "coverage_cells", "center_on_centroid_line"}; with `with_covariance`
+// also "covariance" (8x8 rows over kx, ky, rx, ry, rz, cx, cy, cz [1/m, rad, m]),
+// "covariance_rank" and "normal_covariance" (3x3 [rad^2]), zeros when has_covariance is false.
+// A failed fit keeps every key (its patch fields are the zeros of PatchFit).
+Json PatchFitToJson(const PatchFit& fit, bool with_covariance);
 
 // 8 little-endian IEEE float32 values: kx, ky, rx, ry, rz, cx, cy, cz.
 using PackedPatch = std::array<uint8_t, 32>;
