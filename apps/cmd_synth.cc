@@ -1,4 +1,5 @@
-// trailpatch synth --out DIR [--frames N] [--seed S] [--terrain rocks|steps|slope|flat]:
+// trailpatch synth --out DIR [--frames N] [--seed S] [--terrain rocks|steps|slope|flat]
+//                 [--subjects N] [--passes N]:
 // a synthetic rocky-trail recording with analytic ground truth (synth/trail_generator.h).
 #include <cstdio>
 #include <limits>
@@ -11,7 +12,8 @@
 namespace trailpatch {
 
 int RunSynth(int argc, char** argv) {
-  ArgParser args("synth", "--out DIR [--frames N] [--seed S] [--terrain rocks|steps|slope|flat]");
+  ArgParser args("synth",
+                 "--out DIR [--frames N] [--seed S] [--terrain rocks|steps|slope|flat] [--subjects N] [--passes N]");
   const SynthOptions defaults;
   args.AddRequired("out", "output directory (a trailpatch recording + truth/ + annotations/)");
   args.AddOption("frames", "number of depth frames at 30 Hz", std::to_string(defaults.frames));
@@ -22,6 +24,10 @@ int RunSynth(int argc, char** argv) {
   args.AddOption("height", "camera height above the ground [m]", "1.0");
   args.AddOption("pitch", "camera pitch below the horizon [deg]", "45");
   args.AddOption("imu-offset", "IMU time - depth time [s]", "0.013");
+  args.AddOption("subjects", "simulated people walking the trail (annotated synth-1..synth-N)",
+                 std::to_string(defaults.footsteps.subjects));
+  args.AddOption("passes", "walks of each subject along the same recorded trail",
+                 std::to_string(defaults.footsteps.passes));
   args.AddFlag("no-noise", "exact depth: no Kinect noise, quantisation or dropouts");
   args.AddFlag("no-rgb", "do not render the shaded colour images");
   if (!args.Parse(argc, argv)) return 0;
@@ -41,6 +47,11 @@ int RunSynth(int argc, char** argv) {
   o.path.height_m = args.GetDouble("height");
   o.path.pitch_deg = args.GetDouble("pitch");
   o.imu.time_offset_s = args.GetDouble("imu-offset");
+  const long long subjects = args.GetInt("subjects"), passes = args.GetInt("passes");
+  if (subjects < 1 || subjects > 100) throw Error("trailpatch synth: --subjects: expected 1..100");
+  if (passes < 1 || passes > 100) throw Error("trailpatch synth: --passes: expected 1..100");
+  o.footsteps.subjects = static_cast<int>(subjects);
+  o.footsteps.passes = static_cast<int>(passes);
   o.noise.enabled = !args.Flag("no-noise");
   o.render.rgb = !args.Flag("no-rgb");
   std::string why;
@@ -51,8 +62,13 @@ int RunSynth(int argc, char** argv) {
               o.terrain.kind.c_str(), static_cast<unsigned long long>(o.seed), s.seconds, s.frames_per_second);
   std::printf("  valid depth: %.1f%% of pixels; IMU: %zu samples at %.0f Hz, offset %.3f s\n",
               100 * s.valid_pixel_fraction, s.imu_samples, o.imu.rate_hz, o.imu.time_offset_s);
-  std::printf("  footsteps: %zu simulated, %zu annotated, %zu never visible (left out), %zu not flat enough\n",
-              s.footholds, s.annotated, s.not_visible, s.not_flat_enough);
+  std::printf("  footsteps: %zu simulated (subjects x passes = %d x %d walkers, %.2f s), %zu annotated, %zu never "
+              "visible (left out), %zu not flat enough\n",
+              s.footholds, o.footsteps.subjects, o.footsteps.passes, s.footstep_seconds, s.annotated, s.not_visible,
+              s.not_flat_enough);
+  std::printf("  near-duplicates (another footstep within %.0f px on the best frame): %zu annotated on another "
+              "frame, %zu left out\n",
+              o.footsteps.duplicate_radius_px, s.moved_duplicate, s.left_out_duplicate);
   std::printf("  recording:   %s\n  truth:       %s/{poses.csv,terrain.json,footsteps.csv}\n"
               "  annotations: %s\n",
               s.dir.c_str(), s.truth_dir.c_str(), s.annotations_file.c_str());

@@ -170,6 +170,88 @@ void CheckAnnotations(bool noise, const std::string& name) {
 TEST(FootstepsTest, AnnotationsBackProjectOntoTheFootholdNoiseFree) { CheckAnnotations(false, "synth_ann_exact"); }
 TEST(FootstepsTest, AnnotationsBackProjectOntoTheFootholdWithNoise) { CheckAnnotations(true, "synth_ann_noisy"); }
 
+// Several walkers: every (subject, pass) appears once, in order, with its own alternating feet
+// from step 0; the concatenation is exactly the walkers simulated one by one; walker (1, 1) is
+// the single walker of the default options; thread count does not matter.
+TEST(FootstepsTest, SubjectsTimesPassesWalkersEachAlternateFeet) {
+  const uint64_t seed = test::BaseSeed() + 2;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const Terrain t = RockyTrail(seed);
+  FootstepOptions o;
+  o.subjects = 3;
+  o.passes = 2;
+  const std::vector<Walker> walkers = PlanWalkers(o, seed);
+  ASSERT_EQ(walkers.size(), 6u);
+  const std::vector<Foothold> all = SimulateFootholds(t, o, 0.0, 12.0, seed, 1);
+  EXPECT_EQ(SimulateFootholds(t, o, 0.0, 12.0, seed, 2).size(), all.size());
+  size_t at = 0;
+  for (const Walker& w : walkers) {
+    SCOPED_TRACE("walker " + std::to_string(w.subject) + "/" + std::to_string(w.pass));
+    EXPECT_EQ(w.subject, static_cast<int>(&w - walkers.data()) / 2 + 1);
+    EXPECT_EQ(w.pass, static_cast<int>(&w - walkers.data()) % 2 + 1);
+    const std::vector<Foothold> one = SimulateWalker(t, o, w, 0.0, 12.0, seed);
+    ASSERT_GT(one.size(), 12u);
+    for (size_t i = 0; i < one.size(); ++i, ++at) {
+      ASSERT_LT(at, all.size());
+      const Foothold& f = all[at];
+      EXPECT_EQ(f.subject, w.subject);
+      EXPECT_EQ(f.pass, w.pass);
+      EXPECT_EQ(f.step, static_cast<int>(i));
+      EXPECT_EQ(f.foot, i % 2 == 0 ? FootSide::kLeft : FootSide::kRight);
+      EXPECT_EQ(f.nominal.y() > 0, f.foot == FootSide::kLeft);
+      EXPECT_GE(f.step_length_m, w.step_length_min_m);
+      EXPECT_LE(f.step_length_m, w.step_length_max_m);
+      EXPECT_EQ(f.truth.point, one[i].truth.point);
+    }
+    // Per-subject preferences within the spreads; passes of a subject share them.
+    EXPECT_NEAR(w.step_length_max_m - w.step_length_min_m, o.step_length_max_m - o.step_length_min_m, 1e-12);
+    EXPECT_LE(std::abs(w.step_length_min_m - o.step_length_min_m), o.subject_step_spread_m);
+    EXPECT_LE(std::abs(w.lateral_offset_m - o.lateral_offset_m), o.subject_lateral_spread_m);
+    EXPECT_GE(w.phase_m, 0.0);
+    EXPECT_LT(w.phase_m, 0.5 * (w.step_length_min_m + w.step_length_max_m));
+    const Walker& first_pass = walkers[static_cast<size_t>(2 * (w.subject - 1))];
+    EXPECT_EQ(w.step_length_min_m, first_pass.step_length_min_m);
+    EXPECT_EQ(w.lateral_offset_m, first_pass.lateral_offset_m);
+  }
+  EXPECT_EQ(at, all.size());
+  // Subjects differ (their own preferences), and walker (1, 1) is the single default walker.
+  EXPECT_NE(walkers[2].step_length_min_m, walkers[4].step_length_min_m);
+  EXPECT_EQ(walkers[0].phase_m, 0.0);
+  const std::vector<Foothold> single = SimulateFootholds(t, FootstepOptions(), 0.0, 12.0, seed);
+  ASSERT_GT(single.size(), 0u);
+  for (size_t i = 0; i < single.size(); ++i) {
+    ASSERT_EQ(all[i].subject, 1);
+    ASSERT_EQ(all[i].pass, 1);
+    EXPECT_EQ(all[i].truth.point, single[i].truth.point);
+    EXPECT_EQ(all[i].step_length_m, single[i].step_length_m);
+  }
+  // Passes of one walker are not copies of each other.
+  EXPECT_NE(SimulateWalker(t, o, walkers[0], 0.0, 12.0, seed)[3].truth.point,
+            SimulateWalker(t, o, walkers[1], 0.0, 12.0, seed)[3].truth.point);
+}
+
+TEST(FootstepsTest, ChooseAnnotationViewsMovesOrDropsNearDuplicates) {
+  auto view = [](size_t frame, double u, double v) {
+    FootstepView w;
+    w.frame = frame;
+    w.u = u;
+    w.v = v;
+    return w;
+  };
+  const std::vector<std::vector<FootstepView>> views = {
+      {view(10, 100, 100), view(11, 100, 120)},
+      {view(10, 102, 101), view(12, 300, 300)},  // 2.2 px from the first on frame 10: moves.
+      {view(10, 100.5, 99), view(12, 301, 301)},  // Both frames taken within 3 px: left out.
+      {view(10, 104, 100)},                       // 4 px from the first: kept.
+      {view(10, 100, 103), view(11, 100, 123.5)},  // Exactly 3 px counts as a duplicate: moves.
+      {}};                                        // Never visible: neither moved nor left out.
+  size_t moved = 99, left_out = 99;
+  const std::vector<int> c = ChooseAnnotationViews(views, 3.0, &moved, &left_out);
+  EXPECT_EQ(c, (std::vector<int>{0, 1, -1, 0, 1, -1}));
+  EXPECT_EQ(moved, 2u);
+  EXPECT_EQ(left_out, 1u);
+}
+
 TEST(FootstepsTest, BadOptions) {
   FootstepOptions o;
   o.step_length_max_m = 0.5;
@@ -177,6 +259,25 @@ TEST(FootstepsTest, BadOptions) {
   EXPECT_FALSE(o.Check(&why));
   EXPECT_NE(why.find("step_length"), std::string::npos);
   EXPECT_THROW(SimulateFootholds(Terrain(), o, 0, 5, 1), Error);
+  for (const int bad : {0, -1, 101, 1000000}) {
+    FootstepOptions subjects, passes;
+    subjects.subjects = bad;
+    passes.passes = bad;
+    EXPECT_FALSE(subjects.Check(&why));
+    EXPECT_NE(why.find("footsteps.subjects"), std::string::npos) << why;
+    EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+    EXPECT_FALSE(passes.Check(&why));
+    EXPECT_NE(why.find("footsteps.passes"), std::string::npos) << why;
+  }
+  FootstepOptions too_many;
+  too_many.subjects = 100;
+  too_many.passes = 11;
+  EXPECT_FALSE(too_many.Check(&why));
+  EXPECT_NE(why.find("subjects x passes"), std::string::npos) << why;
+  FootstepOptions spread;
+  spread.subject_step_spread_m = 0.58;  // A subject's shortest step could be below 5 cm.
+  EXPECT_FALSE(spread.Check(&why));
+  EXPECT_NE(why.find("subject_step_spread_m"), std::string::npos) << why;
 }
 
 }  // namespace

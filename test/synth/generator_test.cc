@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <tuple>
+#include <utility>
 
 #include "test_util.h"
 #include "trailpatch/sensor/canonical_format.h"
@@ -14,6 +16,8 @@
 #include "trailpatch/synth/trail_generator.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/hash.h"
+#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 namespace {
@@ -131,6 +135,8 @@ TEST_F(GeneratedRecording, TruthRebuildsTerrainAndPoses) {
   EXPECT_EQ(rj["source"]["synth"]["seed"].get<uint64_t>(), options_->seed);
   EXPECT_EQ(rj["source"]["synth"]["terrain"]["kind"], "rocks");
   EXPECT_FALSE(rj["source"]["synth"].contains("threads"));
+  EXPECT_EQ(rj["source"]["synth"]["footsteps"]["subjects"], 1);
+  EXPECT_EQ(rj["source"]["synth"]["footsteps"]["passes"], 1);
   // The truth's footsteps with a frame are exactly the annotated ones.
   size_t annotated = 0;
   for (const TruthFootstep& s : truth.footsteps) annotated += s.frame >= 0;
@@ -156,7 +162,7 @@ TEST_F(GeneratedRecording, AnnotationFileSchema) {
     EXPECT_EQ(fk, (std::vector<std::string>{"foot", "frame", "id", "note", "pass", "pixel", "subject",
                                             "timestamp", "trail"}));
     EXPECT_EQ(f["id"].get<int>(), ++id);
-    EXPECT_EQ(f["subject"], "synth");
+    EXPECT_EQ(f["subject"], "synth-1");
     EXPECT_EQ(f["trail"], "synth-rocks");
     EXPECT_EQ(f["pass"], 1);
     EXPECT_EQ(f["note"], "");
@@ -184,6 +190,172 @@ TEST_F(GeneratedRecording, CorruptTruthFilesNameFileAndLine) {
   }
 }
 
+TEST_F(GeneratedRecording, TruthFootstepsSubjectPassColumnsAndTheirErrors) {
+  const std::string copy = test::ScratchDir("synth_truth_walkers");
+  fs::copy(*dir_ + "/truth", copy + "/truth");
+  const std::string csv = ReadFileToString(copy + "/truth/footsteps.csv");
+  ASSERT_EQ(csv.substr(0, csv.find('\n')).substr(csv.find('\n') - 13), ",subject,pass");
+  const SynthTruth truth = ReadSynthTruth(copy);
+  ASSERT_GE(truth.footsteps.size(), 2u);
+  for (const TruthFootstep& s : truth.footsteps) {
+    EXPECT_EQ(s.foothold.subject, 1);
+    EXPECT_EQ(s.foothold.pass, 1);
+  }
+  // Lines: 1 header, 2 the first foothold, 3 the second.
+  auto with_line3 = [&](const std::string& edit) {
+    std::string t = csv;
+    const size_t b = t.find('\n', t.find('\n') + 1) + 1, e = t.find('\n', b);
+    t.replace(b, e - b, edit);
+    WriteFileAtomic(copy + "/truth/footsteps.csv", t);
+  };
+  auto expect_error = [&](const std::string& what_expected) {
+    try {
+      ReadSynthTruth(copy);
+      ADD_FAILURE() << "expected an error naming " << what_expected;
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("footsteps.csv:3:"), std::string::npos) << what;
+      EXPECT_NE(what.find(what_expected), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  };
+  const std::string line3 = csv.substr(csv.find('\n', csv.find('\n') + 1) + 1,
+                                       csv.find('\n', csv.find('\n', csv.find('\n') + 1) + 1) -
+                                           csv.find('\n', csv.find('\n') + 1) - 1);
+  const std::string body = line3.substr(0, line3.size() - 4);  // Without ",1,1".
+  with_line3(body + ",0,1");
+  expect_error("subject");
+  with_line3(body + ",1,x");
+  expect_error("pass");
+  with_line3(body + ",2,1");  // A new walker must start at step 0.
+  expect_error("step");
+  // Files of the single-walker generator (no subject, pass columns) read as walker 1/1.
+  std::string old_format;
+  for (size_t b = 0; b < csv.size();) {
+    const size_t e = csv.find('\n', b);
+    const std::string l = csv.substr(b, e - b);
+    old_format += l.substr(0, l.rfind(',', l.rfind(',') - 1)) + "\n";
+    b = e + 1;
+  }
+  WriteFileAtomic(copy + "/truth/footsteps.csv", old_format);
+  const SynthTruth old = ReadSynthTruth(copy);
+  ASSERT_EQ(old.footsteps.size(), truth.footsteps.size());
+  EXPECT_EQ(old.footsteps.back().foothold.subject, 1);
+  EXPECT_EQ(old.footsteps.back().foothold.truth.point, truth.footsteps.back().foothold.truth.point);
+}
+
+// Subjects x passes walkers on one recording: byte-identical for 1 and 2 threads, every walker
+// annotated as synth-S / pass P with alternating feet, ids 1.. in (subject, pass, step) order,
+// counts that add up, no two annotations within 3 px on one frame (the validation's duplicate
+// radius), and the truth CSV's subject / pass columns matching the annotations.
+TEST(GeneratorTest, SubjectsAndPassesOnOneRecording) {
+  SynthOptions o = Small(30, 1);
+  o.render.rgb = false;
+  o.footsteps.subjects = 4;
+  o.footsteps.passes = 2;
+  SCOPED_TRACE("seed " + std::to_string(o.seed));
+  const std::string a = test::ScratchDir("synth_walkers_1"), b = test::ScratchDir("synth_walkers_2");
+  const SynthSummary sum = GenerateSyntheticTrail(a, o);
+  o.threads = 2;
+  GenerateSyntheticTrail(b, o);
+  const auto fa = ReadTree(a), fb = ReadTree(b);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (const auto& [name, bytes] : fa) {
+    const auto it = fb.find(name);
+    ASSERT_NE(it, fb.end()) << name;
+    EXPECT_TRUE(bytes == it->second) << name << " differs between 1 and 2 threads";
+  }
+
+  EXPECT_EQ(sum.walkers, 8u);
+  EXPECT_EQ(sum.annotated + sum.not_visible + sum.left_out_duplicate, sum.footholds);
+  const SynthTruth truth = ReadSynthTruth(a);
+  ASSERT_EQ(truth.footsteps.size(), sum.footholds);
+  std::map<std::pair<int, int>, std::vector<const TruthFootstep*>> by_walker;
+  for (const TruthFootstep& s : truth.footsteps) by_walker[{s.foothold.subject, s.foothold.pass}].push_back(&s);
+  ASSERT_EQ(by_walker.size(), 8u);
+  for (const auto& [walker, steps] : by_walker) {
+    EXPECT_GE(walker.first, 1);
+    EXPECT_LE(walker.first, 4);
+    EXPECT_GE(walker.second, 1);
+    EXPECT_LE(walker.second, 2);
+    EXPECT_GE(steps.size(), 3u);
+    for (size_t i = 0; i < steps.size(); ++i) {
+      EXPECT_EQ(steps[i]->foothold.step, static_cast<int>(i));
+      EXPECT_EQ(steps[i]->foothold.foot, i % 2 == 0 ? FootSide::kLeft : FootSide::kRight);
+    }
+  }
+
+  const Json ann = ReadJsonFile(a + "/annotations/footsteps.json");
+  ASSERT_EQ(ann["footsteps"].size(), sum.annotated);
+  std::map<int, const TruthFootstep*> by_id;
+  for (const TruthFootstep& s : truth.footsteps)
+    if (s.id > 0) by_id[s.id] = &s;
+  ASSERT_EQ(by_id.size(), sum.annotated);
+  std::map<long, std::vector<Eigen::Vector2d>> pixels_in_frame;
+  std::tuple<int, int, int> prev{0, 0, -1};
+  int id = 0;
+  for (const Json& f : ann["footsteps"]) {
+    EXPECT_EQ(f["id"].get<int>(), ++id);
+    const TruthFootstep& s = *by_id.at(id);
+    EXPECT_EQ(f["subject"], "synth-" + std::to_string(s.foothold.subject));
+    EXPECT_EQ(f["pass"].get<int>(), s.foothold.pass);
+    EXPECT_EQ(f["frame"].get<long>(), s.frame);
+    EXPECT_EQ(f["foot"].get<std::string>(), FootSideName(s.foothold.foot));
+    const std::tuple<int, int, int> key{s.foothold.subject, s.foothold.pass, s.foothold.step};
+    EXPECT_LT(prev, key) << "ids not in (subject, pass, step) order at id " << id;
+    prev = key;
+    const Eigen::Vector2d px(f["pixel"][0].get<double>(), f["pixel"][1].get<double>());
+    for (const Eigen::Vector2d& q : pixels_in_frame[s.frame])
+      EXPECT_GT((q - px).norm(), 3.0) << "id " << id << " frame " << s.frame;
+    pixels_in_frame[s.frame].push_back(px);
+  }
+  const Json rj = ReadJsonFile(a + "/recording.json");
+  EXPECT_EQ(rj["source"]["synth"]["footsteps"]["subjects"], 4);
+  EXPECT_EQ(rj["source"]["synth"]["footsteps"]["passes"], 2);
+}
+
+// --subjects 1 --passes 1 (the defaults) keeps the single walker's output. Hashes computed with
+// the generator before subjects and passes existed (seed 3, 60 frames, fixed: not the test seed).
+// What had to change: truth/footsteps.csv gained the subject,pass columns (the old columns are a
+// byte-identical prefix of every line); annotations' subject is "synth-1" (was "synth"); the
+// recording's content hash changed because recording.json's source records the new options.
+TEST(GeneratorTest, DefaultsKeepTheSingleWalkerOutput) {
+  SynthOptions o;
+  o.seed = 3;
+  o.frames = 60;
+  const std::string dir = test::ScratchDir("synth_single_walker");
+  GenerateSyntheticTrail(dir, o);
+  auto sha = [](const std::string& bytes) { return Sha256Hex(bytes); };
+  for (const auto& [name, hash] : std::vector<std::pair<std::string, std::string>>{
+           {"truth/poses.csv", "f2d17261bef8d787ef5805472da8276528d5e202b67139362aa0b794bf68c938"},
+           {"truth/terrain.json", "1935de4593553e08933fab9e72a9f2f4434fcb1ca95f9f45b14a42e3b6de2898"},
+           {"frames.csv", "1a314016c6156fb79c1fb251a16db8ca094efd1115ed7bf73679e036df1d21c8"},
+           {"imu.csv", "edb0110cf9836b0cefae5f8a95d96ae8b773e33b16c583c52d42915c8df5d52a"},
+           {"depth/000030.png", "18451ae741f6f8f49eddb4b5e43bb39b67a97bc0cab05c043f16b2432ba15102"},
+           {"rgb/000030.png", "d95e8b89bc3da8bb5f54f229790311d72ef9671e59acec2efb709ee434f6f9f5"}})
+    EXPECT_EQ(sha(ReadFileToString(dir + "/" + name)), hash) << name;
+  // footsteps.csv without the two new trailing columns.
+  const std::string csv = ReadFileToString(dir + "/truth/footsteps.csv");
+  std::string old_csv;
+  for (size_t b = 0; b < csv.size();) {
+    const size_t e = csv.find('\n', b);
+    const std::string l = csv.substr(b, e - b);
+    old_csv += l.substr(0, l.rfind(',', l.rfind(',') - 1)) + "\n";
+    b = e + 1;
+  }
+  EXPECT_EQ(sha(old_csv), "aca19d6c300e61ef9cb0179d0393156c870af02b8bc66e795d44e697d185b822");
+  // footsteps.json with the old subject name and the old recording hash.
+  Json ann = ReadJsonFile(dir + "/annotations/footsteps.json");
+  ann["recording"]["content_hash"] = "sha256:e7290a6843900d1b9a9d1a29db4d8cc11e217ef23d8f84249e7e1171b445d01d";
+  for (Json& f : ann["footsteps"]) {
+    EXPECT_EQ(f["subject"], "synth-1");
+    f["subject"] = "synth";
+  }
+  const std::string rewritten = test::ScratchDir("synth_single_walker_json") + "/footsteps.json";
+  WriteJsonFile(rewritten, ann);
+  EXPECT_EQ(sha(ReadFileToString(rewritten)), "016bdb81ecb58827a9909bf4d74231ee652063de4986451cb4e33980bf7bfb00");
+}
+
 TEST(GeneratorTest, CliWritesARecordingAndRejectsBadOptions) {
   const std::string dir = test::ScratchDir("synth_cli");
   std::string out;
@@ -205,6 +377,11 @@ TEST(GeneratorTest, CliWritesARecordingAndRejectsBadOptions) {
   EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --out " + dir + "/bad --frames 0", &out), 2);
   EXPECT_NE(out.find("--frames"), std::string::npos) << out;
   EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --out " + dir + "/bad --frames ten", &out), 2);
+  for (const std::string bad : {"--subjects 0", "--subjects 1000000", "--passes 0", "--passes 1000000"}) {
+    EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --out " + dir + "/bad " + bad, &out), 2) << bad;
+    EXPECT_NE(out.find(bad.substr(0, bad.find(' '))), std::string::npos) << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  }
   EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --frames 3", &out), 2);  // No --out.
   EXPECT_NE(out.find("--out"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/bad/recording.json"));

@@ -1,8 +1,20 @@
 // Simulated human footsteps on the synthetic trail, and how an annotator would mark them.
 //
-// Walk (the paper's human subjects, Sec. IV-A): feet alternate left/right; foothold k+1 is
-// planned at x = x_k + L, L ~ U[step_length_min_m, step_length_max_m] (x_k the actual previous
-// foothold), y = +-(lateral_offset_m + U[-jitter, jitter]) (left +y). Within search_radius_m of
+// Walkers (the paper, Sec. IV-A: five volunteers walked the trails several times and all their
+// footsteps were mapped onto one RGB-D recording): `subjects` x `passes` independent walkers over
+// the same terrain and the same camera walk. Walker (s, p) draws from its own stream
+// Rng(seed, WalkerStream(s, p)). Subject s has its own preferred step-length range
+// [step_length_min_m + d, step_length_max_m + d], d ~ U[-subject_step_spread_m, +spread], and
+// lateral offset lateral_offset_m + U[-subject_lateral_spread_m, +spread]; passes of one subject
+// share these and differ in their phase (first planned spot shifted forward by U[0, mean step
+// length)) and their per-step draws (step lengths, lateral jitter). Preferences and phases come
+// from Rng(seed, SubjectStream(s)), the steps from Rng(seed, WalkerStream(s, p)).
+// Walker (1, 1) is the reference walker: d = 0, the nominal offset, phase 0 and the stream of
+// the earlier single-walker generator, so --subjects 1 --passes 1 reproduces it exactly.
+//
+// Walk of one walker: feet alternate left/right (left first); foothold k+1 is
+// planned at x = x_k + L, L ~ U[step_length_min, step_length_max] (x_k the actual previous
+// foothold), y = +-(lateral_offset + U[-jitter, jitter]) (left +y). Within search_radius_m of
 // that nominal spot the foot takes the candidate (grid of search_spacing_m) that is flat enough:
 //   slope <= max_slope_deg, max(|kmin|, |kmax|) <= max_abs_curvature_per_m,
 //   roughness (max |h - tangent plane| over a foot_radius_m disc) <= max_roughness_m,
@@ -15,7 +27,10 @@
 // foothold ahead of the camera, within [min_ahead_m, max_ahead_m]), at the pixel it projects to,
 // if it is visible there: projection inside the image by border_px, the first ray hit towards
 // it (exact ray cast) within visibility_tolerance_m of it, and the recorded depth at the nearest
-// pixel not a dropout. Otherwise the next-best frame is tried; never visible: not annotated.
+// pixel not a dropout, and no other walker's foothold already annotated on that frame within
+// duplicate_radius_px (the annotation validation's "duplicate" radius; walkers are annotated in
+// (subject, pass, step) order). Otherwise the next-best frame is tried; never visible (or only
+// where another foothold is annotated): not annotated.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -33,6 +48,10 @@ enum class FootSide { kLeft, kRight };
 const char* FootSideName(FootSide foot);
 
 struct FootstepOptions {
+  int subjects = 1;                      // Simulated people, annotated "synth-1".."synth-S".
+  int passes = 1;                        // Walks of each subject along the trail (pass 1..P).
+  double subject_step_spread_m = 0.05;   // [m] Subject's shift of the step-length range: U[-, +].
+  double subject_lateral_spread_m = 0.03;  // [m] Subject's shift of lateral_offset_m: U[-, +].
   double step_length_min_m = 0.6;        // [m]
   double step_length_max_m = 0.7;        // [m]
   double lateral_offset_m = 0.1;         // [m] Nominal |y| of a foot from the centre line.
@@ -50,13 +69,30 @@ struct FootstepOptions {
   double max_ahead_m = 2.0;              // [m]
   double visibility_tolerance_m = 0.003; // [m] Exact first hit vs. the foothold.
   int border_px = 5;                     // [px]
+  double duplicate_radius_px = 3.0;      // [px] Annotations on one frame stay farther apart.
 
   bool Check(std::string* why = nullptr) const;
   Json ToJson() const;
 };
 
+// One simulated walker: who, which pass, and the preferences its steps are drawn with.
+struct Walker {
+  int subject = 1;                        // 1..subjects.
+  int pass = 1;                           // 1..passes.
+  double step_length_min_m = 0.6;         // [m] This subject's step-length range.
+  double step_length_max_m = 0.7;         // [m]
+  double lateral_offset_m = 0.1;          // [m] This subject's nominal |y| of a foot.
+  double phase_m = 0;                     // [m] First planned spot shifted forward by this.
+  uint64_t stream = 0;                    // Rng(seed, stream) draws its steps.
+};
+
+// The subjects x passes walkers, ordered by (subject, pass). Deterministic in (options, seed).
+std::vector<Walker> PlanWalkers(const FootstepOptions& options, uint64_t seed);
+
 struct Foothold {
-  int step = 0;                           // 0-based order along the walk.
+  int subject = 1;                        // Walker::subject.
+  int pass = 1;                           // Walker::pass.
+  int step = 0;                           // 0-based order along this walker's walk.
   FootSide foot = FootSide::kLeft;
   Eigen::Vector2d nominal = Eigen::Vector2d::Zero();  // [m] Planned spot (world xy).
   double step_length_m = 0;               // [m] nominal.x - previous foothold x.
@@ -68,10 +104,17 @@ struct Foothold {
 // Max |h - tangent plane at (x, y)| over 16 points on circles of radius r and r/2.
 double FootRoughness(const Terrain& terrain, double x, double y, double radius_m);
 
-// Footholds whose planned spots lie in (x_start + first_ahead_m, x_end + last_beyond_m].
-// Deterministic: draws from Rng(seed, kFootstepStream).
+// One walker's footholds whose planned spots lie in (x_start + first_ahead_m + phase,
+// x_end + last_beyond_m]. Deterministic: draws from Rng(seed, walker.stream) only.
+std::vector<Foothold> SimulateWalker(const Terrain& terrain, const FootstepOptions& options,
+                                     const Walker& walker, double x_start_m, double x_end_m,
+                                     uint64_t seed);
+
+// Every walker of PlanWalkers(options, seed), concatenated in (subject, pass, step) order; the
+// walkers run on `threads` threads (0 = all cores) with the same result for any count.
 std::vector<Foothold> SimulateFootholds(const Terrain& terrain, const FootstepOptions& options,
-                                        double x_start_m, double x_end_m, uint64_t seed);
+                                        double x_start_m, double x_end_m, uint64_t seed,
+                                        int threads = 1);
 
 struct FootstepView {
   size_t frame = 0;
@@ -85,6 +128,15 @@ struct FootstepView {
 std::vector<FootstepView> CandidateViews(const Eigen::Vector3d& foothold,
                                          const std::vector<Eigen::Isometry3d>& world_from_cam,
                                          const Intrinsics& intrinsics, const FootstepOptions& options);
+
+// The annotation of each foothold: views[k] are foothold k's usable views (visible, valid
+// recorded depth), best first. Footholds are taken in order; each gets its first view whose frame
+// holds no earlier-chosen annotation within radius_px of its pixel (the annotation validation
+// flags pairs within 3 px on one frame as duplicates). Returns the chosen index into views[k],
+// -1 when none; *moved counts footholds that took a later view because of such a neighbour,
+// *left_out those that had usable views but lost every one of them to neighbours.
+std::vector<int> ChooseAnnotationViews(const std::vector<std::vector<FootstepView>>& views, double radius_px,
+                                       size_t* moved, size_t* left_out);
 
 // True when the first surface hit from the camera towards `point` is within tol_m of it.
 bool PointUnoccluded(const Terrain& terrain, const Eigen::Isometry3d& world_from_cam,

@@ -10,6 +10,7 @@
 #include <thread>
 #include <filesystem>
 #include <sstream>
+#include <utility>
 
 #include "trailpatch/sensor/canonical_format.h"
 #include "trailpatch/util/csv.h"
@@ -164,8 +165,10 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
   region = {region.x_min - 0.1, region.x_max + 0.1, region.y_min - 0.1, region.y_max + 0.1};
   const TerrainRenderer renderer(terrain, o.intrinsics, o.render, region, o.threads);
 
+  const auto footsteps_start = std::chrono::steady_clock::now();
   const std::vector<Foothold> footholds =
-      SimulateFootholds(terrain, o.footsteps, poses.front().translation().x(), poses.back().translation().x(), o.seed);
+      SimulateFootholds(terrain, o.footsteps, poses.front().translation().x(), poses.back().translation().x(), o.seed,
+                        o.threads);
   // Candidate annotation views per foothold (unoccluded ones, best first); whether the recorded
   // depth there is a dropout is known once the frame is rendered.
   std::vector<std::vector<FootstepView>> views(footholds.size());
@@ -182,6 +185,8 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
     view_valid[k].assign(views[k].size(), 0);
     for (size_t j = 0; j < views[k].size(); ++j) checks_in_frame[views[k][j].frame].push_back({k, j});
   }
+  const double footstep_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - footsteps_start).count();
 
   CanonicalRecordingMeta meta;
   meta.sensor = o.sensor;
@@ -213,21 +218,27 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
   });
   queue.Finish();
 
-  // Annotate each foothold on its best view whose recorded depth is valid.
+  // Annotate each foothold, in (subject, pass, step) order, on its best view whose recorded
+  // depth is valid and where no foothold annotated before it lies within duplicate_radius_px.
+  std::vector<std::vector<FootstepView>> usable(footholds.size());
+  for (size_t k = 0; k < footholds.size(); ++k)
+    for (size_t j = 0; j < views[k].size(); ++j)
+      if (view_valid[k][j]) usable[k].push_back(views[k][j]);
+  size_t moved_duplicate = 0, left_out_duplicate = 0;
+  const std::vector<int> chosen =
+      ChooseAnnotationViews(usable, o.footsteps.duplicate_radius_px, &moved_duplicate, &left_out_duplicate);
   std::vector<TruthFootstep> truth_steps(footholds.size());
   int next_id = 1;
   for (size_t k = 0; k < footholds.size(); ++k) {
     TruthFootstep& s = truth_steps[k];
     s.foothold = footholds[k];
-    for (size_t j = 0; j < views[k].size(); ++j) {
-      if (!view_valid[k][j]) continue;
-      s.id = next_id++;
-      s.frame = static_cast<long>(views[k][j].frame);
-      s.timestamp_s = FrameTime(o, views[k][j].frame);
-      s.u = views[k][j].u;
-      s.v = views[k][j].v;
-      break;
-    }
+    if (chosen[k] < 0) continue;
+    const FootstepView& v = usable[k][static_cast<size_t>(chosen[k])];
+    s.id = next_id++;
+    s.frame = static_cast<long>(v.frame);
+    s.timestamp_s = FrameTime(o, v.frame);
+    s.u = v.u;
+    s.v = v.v;
   }
 
   namespace fs = std::filesystem;
@@ -250,7 +261,7 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
   {
     std::ostringstream csv;
     csv << "id,step,foot,frame,timestamp_s,u,v,x,y,z,nx,ny,nz,kmin,kmax,slope_deg,roughness_m,"
-           "flat_enough,nominal_x,nominal_y,step_length_m\n";
+           "flat_enough,nominal_x,nominal_y,step_length_m,subject,pass\n";
     for (const TruthFootstep& s : truth_steps) {
       const Foothold& f = s.foothold;
       const SurfaceTruth& t = f.truth;
@@ -260,7 +271,8 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
       csv << F(t.point.x()) << "," << F(t.point.y()) << "," << F(t.point.z()) << "," << F(t.normal.x()) << ","
           << F(t.normal.y()) << "," << F(t.normal.z()) << "," << F(t.kmin) << "," << F(t.kmax) << ","
           << F(t.slope_deg) << "," << F(f.roughness_m) << "," << (f.flat_enough ? 1 : 0) << ","
-          << F(f.nominal.x()) << "," << F(f.nominal.y()) << "," << F(f.step_length_m) << "\n";
+          << F(f.nominal.x()) << "," << F(f.nominal.y()) << "," << F(f.step_length_m) << "," << f.subject << ","
+          << f.pass << "\n";
     }
     WriteFileAtomic(truth_dir + "/footsteps.csv", csv.str());
   }
@@ -277,9 +289,9 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
                      {"frame", s.frame},
                      {"timestamp", s.timestamp_s},
                      {"pixel", {s.u, s.v}},
-                     {"subject", "synth"},
+                     {"subject", "synth-" + std::to_string(s.foothold.subject)},
                      {"trail", "synth-" + o.terrain.kind},
-                     {"pass", 1},
+                     {"pass", s.foothold.pass},
                      {"foot", FootSideName(s.foothold.foot)},
                      {"note", ""}});
   }
@@ -294,11 +306,15 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
 
   SynthSummary sum;
   sum.frames = n;
+  sum.walkers = static_cast<size_t>(o.footsteps.subjects) * static_cast<size_t>(o.footsteps.passes);
   sum.footholds = footholds.size();
   for (const TruthFootstep& s : truth_steps) {
-    if (s.id > 0) ++sum.annotated; else ++sum.not_visible;
+    if (s.id > 0) ++sum.annotated;
     if (!s.foothold.flat_enough) ++sum.not_flat_enough;
   }
+  sum.moved_duplicate = moved_duplicate;
+  sum.left_out_duplicate = left_out_duplicate;
+  sum.not_visible = sum.footholds - sum.annotated - left_out_duplicate;
   sum.imu_samples = imu.size();
   size_t valid = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -306,6 +322,7 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
     sum.fallback_rays += fallback[i];
   }
   sum.valid_pixel_fraction = static_cast<double>(valid) / (static_cast<double>(n) * o.intrinsics.width * o.intrinsics.height);
+  sum.footstep_seconds = footstep_seconds;
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   sum.frames_per_second = sum.seconds > 0 ? n / sum.seconds : 0;
   sum.dir = out_dir;
@@ -348,11 +365,33 @@ SynthTruth ReadSynthTruth(const std::string& dir) {
               c_kmax = col("kmax"), c_slope = col("slope_deg"), c_rough = col("roughness_m"),
               c_flat = col("flat_enough"), c_nomx = col("nominal_x"), c_nomy = col("nominal_y"),
               c_len = col("step_length_m");
+    // subject, pass: absent in files of the single-walker generator (one walker, 1 and 1).
+    const int c_subject = csv.Column("subject"), c_pass = csv.Column("pass");
+    auto walker_index = [&](const CsvRow& row, int c, const char* name) {
+      if (c < 0) return 1;
+      const long long v = csv.Integer(row, c);
+      if (v < 1 || v > 1000000) ThrowError(csv.source(), row.line, name, "expected an integer >= 1, got " + row.cells[c]);
+      return static_cast<int>(v);
+    };
     for (const CsvRow& row : csv.rows()) {
       TruthFootstep s;
       s.id = static_cast<int>(csv.Integer(row, c_id));
       Foothold& f = s.foothold;
+      f.subject = walker_index(row, c_subject, "subject");
+      f.pass = walker_index(row, c_pass, "pass");
       f.step = static_cast<int>(csv.Integer(row, c_step));
+      // Rows come walker by walker, (subject, pass) ascending, each walker's steps from 0.
+      const Foothold* prev = t.footsteps.empty() ? nullptr : &t.footsteps.back().foothold;
+      const bool same_walker = prev && prev->subject == f.subject && prev->pass == f.pass;
+      if (prev && !same_walker && std::make_pair(f.subject, f.pass) < std::make_pair(prev->subject, prev->pass))
+        ThrowError(csv.source(), row.line, "subject,pass",
+                   "expected rows in (subject, pass, step) order, got " + std::to_string(f.subject) + "," +
+                       std::to_string(f.pass) + " after " + std::to_string(prev->subject) + "," +
+                       std::to_string(prev->pass));
+      const int expected_step = same_walker ? prev->step + 1 : 0;
+      if (f.step != expected_step)
+        ThrowError(csv.source(), row.line, "step",
+                   "expected " + std::to_string(expected_step) + " (each walker's steps in order from 0)");
       const std::string& foot = row.cells[c_foot];
       if (foot != "left" && foot != "right") ThrowError(csv.source(), row.line, "foot", "expected left or right");
       f.foot = foot == "left" ? FootSide::kLeft : FootSide::kRight;

@@ -7,8 +7,10 @@
 //       known cam_from_imu and time offset; recording.json "source" holds every parameter.
 //   truth/poses.csv       frame,timestamp_s,tx,ty,tz,qw,qx,qy,qz   world_from_cam per frame
 //   truth/terrain.json    the analytic terrain (Terrain::ReadJsonFile rebuilds it exactly)
-//   truth/footsteps.csv   every simulated foothold, annotated or not (see WriteFootstepsCsv)
-//   annotations/footsteps.json   the visible footholds as (frame, pixel) annotations
+//   truth/footsteps.csv   every simulated foothold of every walker, annotated or not, in
+//                         (subject, pass, step) order
+//   annotations/footsteps.json   the visible footholds as (frame, pixel) annotations, subject
+//                         "synth-S", pass P; ids 1.. in (subject, pass, step) order
 //
 // Deterministic: the same options give byte-identical files for any thread count (frames are
 // rendered in parallel, each with its own Rng(seed, frame index)). `threads` workers render; two
@@ -61,14 +63,20 @@ struct TruthFootstep {
 
 struct SynthSummary {
   size_t frames = 0;
-  size_t footholds = 0;          // Simulated.
+  size_t walkers = 0;            // footsteps.subjects x footsteps.passes.
+  size_t footholds = 0;          // Simulated (all walkers).
   size_t annotated = 0;          // Visible: written to annotations/footsteps.json.
   size_t not_visible = 0;        // Never visible (left out).
+  // Another foothold was already annotated within footsteps.duplicate_radius_px on the best
+  // valid frame: annotated on a later-choice frame instead, or (no frame left) left out.
+  size_t moved_duplicate = 0;
+  size_t left_out_duplicate = 0;
   size_t not_flat_enough = 0;    // Footholds where no candidate met the flatness thresholds.
   size_t imu_samples = 0;
   double valid_pixel_fraction = 0;  // Of the written depth.
   size_t fallback_rays = 0;
   double seconds = 0;            // Wall time of the whole generation.
+  double footstep_seconds = 0;   // Of it: simulating the walkers and their candidate views.
   double frames_per_second = 0;
   std::string dir, truth_dir, annotations_file;
 };
