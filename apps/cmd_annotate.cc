@@ -8,9 +8,9 @@
 
 #include "commands.h"
 #include "recording_options.h"
-#include "trailpatch/annotation/recording_identity.h"
 #include "trailpatch/annotation/validation.h"
 #include "trailpatch/gui/annotator.h"
+#include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/strings.h"
 
@@ -32,6 +32,8 @@ int RunAnnotate(int argc, char** argv) {
   args.AddOption("scale", "display scale of the recording image (1 = 1:1 pixels)", "1");
   args.AddFlag("depth", "start with the colourised depth instead of RGB (D toggles)");
   args.AddFlag("force", "open a file whose recording content hash differs from REC's");
+  args.AddFlag("no-depth", "do not decode the annotated frames to check the depth at start-up");
+  args.AddOption("threads", "frame decoding threads for the start-up check (0 = all cores)", "0");
   args.AddOption("layout-out", "test hook: JSON file with the image's screen position and state");
   AddRecordingOptions(&args);
   if (!args.Parse(argc, argv)) return 0;
@@ -45,7 +47,7 @@ int RunAnnotate(int argc, char** argv) {
     MakeDirectories("annotations");
     path = "annotations/" + name + ".json";
   }
-  const std::string hash = RecordingIdentityHash(*rec);
+  const std::string hash = RecordingContentHash(*rec);
   SessionOptions so;
   so.annotator = args.Get("annotator");
   if (so.annotator.empty()) so.annotator = std::getenv("USER") ? std::getenv("USER") : "unknown";
@@ -57,8 +59,11 @@ int RunAnnotate(int argc, char** argv) {
     if (!args.Flag("force")) ThrowError(path, 0, "recording.content_hash", what + " (--force opens it anyway)");
     std::fprintf(stderr, "warning: %s\n", FormatLocation(path, 0, "recording.content_hash", what).c_str());
   }
+  // Issue 5: loading validates against the recording (frame, pixel, duplicates, and the depth
+  // around each footstep as warnings), every message naming the footstep.
   AnnotationValidationOptions vo;
-  vo.check_depth = false;
+  vo.check_depth = !args.Flag("no-depth");
+  vo.threads = static_cast<int>(args.GetInt("threads"));
   vo.hash_mismatch_is_error = false;
   const AnnotationValidationReport report = ValidateAnnotations(session->file(), *rec, vo);
   for (const ValidationMessage& m : report.messages)

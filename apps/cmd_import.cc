@@ -16,8 +16,8 @@
 #include "recording_options.h"
 #include "trailpatch/annotation/cvat.h"
 #include "trailpatch/annotation/footstep_csv.h"
-#include "trailpatch/annotation/recording_identity.h"
 #include "trailpatch/annotation/validation.h"
+#include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
@@ -53,7 +53,7 @@ int FinishImport(const ArgParser& a, const std::string& source, ImportResult imp
   FillTimestamps(*rec, &imported.footsteps);
   std::string annotator = a.Get("annotator");
   if (annotator.empty()) annotator = std::getenv("USER") ? std::getenv("USER") : "unknown";
-  const std::string hash = RecordingIdentityHash(*rec);
+  const std::string hash = RecordingContentHash(*rec);
   AnnotationFile file = MakeAnnotationFile(out, *rec, hash, annotator, imported.footsteps, NowUtcIso8601());
 
   AnnotationValidationOptions vo;

@@ -9,7 +9,6 @@
 #include <string>
 
 #include "random_edits.h"
-#include "trailpatch/annotation/recording_identity.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
 
@@ -26,7 +25,7 @@ int main(int argc, char** argv) {
     for (const auto& e : rec->entries()) w.timestamps.push_back(e.timestamp_s);
     trailpatch::SessionOptions so;
     so.annotator = "kill-test-driver";
-    auto session = trailpatch::AnnotationSession::Open(argv[1], argv[2], trailpatch::RecordingIdentityHash(*rec), so);
+    auto session = trailpatch::AnnotationSession::Open(argv[1], argv[2], trailpatch::RecordingContentHash(*rec), so);
     trailpatch::Rng rng(std::strtoull(argv[3], nullptr, 10));
     const long n = std::strtol(argv[4], nullptr, 10);
     const long sleep_us = argc > 5 ? std::strtol(argv[5], nullptr, 10) : 0;

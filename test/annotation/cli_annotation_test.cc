@@ -8,7 +8,6 @@
 #include "test_util.h"
 #include "trailpatch/annotation/annotation.h"
 #include "trailpatch/annotation/footstep_csv.h"
-#include "trailpatch/annotation/recording_identity.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/atomic_file.h"
 
@@ -47,7 +46,7 @@ TEST(AnnotationCli, ImportCsvValidateExportRoundTrip) {
   ASSERT_EQ(a.footsteps.size(), 2u);
   const auto rec = OpenRecording(c.rec);
   EXPECT_EQ(a.recording.path, "../rec");
-  EXPECT_EQ(a.recording.content_hash, RecordingIdentityHash(*rec));
+  EXPECT_EQ(a.recording.content_hash, RecordingContentHash(*rec));
   EXPECT_EQ(a.annotator, "me");
   EXPECT_EQ(a.footsteps[1].id, 2);
   EXPECT_EQ(a.footsteps[1].frame, 5);
@@ -165,6 +164,46 @@ TEST(AnnotationCli, ContentHashMismatch) {
   EXPECT_NE(log.find("recording.content_hash: was made on another recording"), std::string::npos) << log;
   EXPECT_NE(log.find("(--force opens it anyway)"), std::string::npos) << log;
   EXPECT_EQ(ReadFileToString(path), before);
+}
+
+TEST(AnnotationCli, AnnotateValidatesTheFileAgainstTheRecordingBeforeTheWindow) {
+  const CliSetup& c = SharedCli();
+  const std::string path = c.dir + "/checked.json";
+  const auto rec = OpenRecording(c.rec);
+  AnnotationFile a;
+  a.recording = {"rec", RecordingContentHash(*rec)};
+  a.created = a.modified = "2014-05-31T12:00:00Z";
+  auto step = [&](int id, long long frame, double u, double v) {
+    Footstep f;
+    f.id = id;
+    f.frame = frame;
+    f.timestamp_s = rec->entry(static_cast<size_t>(frame)).timestamp_s;
+    f.pixel = Eigen::Vector2d(u, v);
+    f.subject = "s1";
+    f.foot = Foot::kLeft;
+    return f;
+  };
+  // 2 is a double click on 1 (same frame, subject and pass, 1 px away); 3 is in the depth hole.
+  a.footsteps = {step(1, 1, 80, 60), step(2, 1, 81, 60), step(3, 2, 3, 3)};
+  SaveAnnotationFile(path, a);
+  const std::string before = ReadFileToString(path);
+  std::string log;
+  // Without a display the command stops after the check: its messages are all we see.
+  EXPECT_EQ(test::RunCommand("env -u DISPLAY -u WAYLAND_DISPLAY -u QT_QPA_PLATFORM " + test::CliPath() +
+                                 " annotate " + c.rec + " --annotations " + path, &log),
+            2);
+  EXPECT_NE(log.find("error: " + path + ": footstep 2: pixel: duplicate: 1.0 px from footstep 1 on the same frame with the same subject and pass"),
+            std::string::npos) << log;
+  EXPECT_NE(log.find("warning: " + path + ": footstep 3: depth: no valid depth at the pixel"), std::string::npos) << log;
+  EXPECT_NE(log.find("opened " + path + ": 3 footsteps (1 errors, 1 warnings)"), std::string::npos) << log;
+  EXPECT_EQ(log.find("footstep 1:"), std::string::npos) << log;
+  // --no-depth skips decoding the frames: no depth warning.
+  EXPECT_EQ(test::RunCommand("env -u DISPLAY -u WAYLAND_DISPLAY -u QT_QPA_PLATFORM " + test::CliPath() +
+                                 " annotate " + c.rec + " --annotations " + path + " --no-depth", &log),
+            2);
+  EXPECT_EQ(log.find("depth:"), std::string::npos) << log;
+  EXPECT_EQ(ReadFileToString(path), before);
+  EXPECT_FALSE(std::filesystem::exists(path + ".lock"));
 }
 
 TEST(AnnotationCli, AnnotateWithoutADisplayIsAnError) {

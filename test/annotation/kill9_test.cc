@@ -17,8 +17,8 @@
 #include "random_edits.h"
 #include "test_scene.h"
 #include "test_util.h"
-#include "trailpatch/annotation/recording_identity.h"
 #include "trailpatch/annotation/validation.h"
+#include "trailpatch/sensor/recording.h"
 
 extern char** environ;
 
@@ -68,7 +68,7 @@ TEST(AnnotationKill9, TheFileOnDiskIsAlwaysValidAndLosesAtMostOneAction) {
   w.width = rec->intrinsics().width;
   w.height = rec->intrinsics().height;
   for (const auto& e : rec->entries()) w.timestamps.push_back(e.timestamp_s);
-  const std::string hash = RecordingIdentityHash(*rec);
+  const std::string hash = RecordingContentHash(*rec);
   const std::string path = dir + "/a.json";
 
   Rng timing(test::BaseSeed(), 99);

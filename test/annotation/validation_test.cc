@@ -1,5 +1,5 @@
-// Validation against the recording: every message kind, determinism, the content hash of every
-// recording format (real PCL data for PCLZF / TIFF), and the depth check on real frames.
+// Validation against the recording: every message kind, determinism, and the depth check on real
+// frames (the recording's content hash itself is tested in test/sensor/content_hash_test.cc).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,9 +8,9 @@
 #include "test_scene.h"
 #include "test_util.h"
 #include "trailpatch/annotation/import.h"
-#include "trailpatch/annotation/recording_identity.h"
 #include "trailpatch/annotation/validation.h"
 #include "trailpatch/sensor/canonical_format.h"
+#include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/random.h"
 #include "trailpatch/util/strings.h"
 
@@ -50,7 +50,7 @@ Footstep Step(const Recording& rec, int id, long long frame, double u, double v)
 
 AnnotationFile FileFor(const Recording& rec, std::vector<Footstep> steps) {
   AnnotationFile a;
-  a.recording = {rec.path(), RecordingIdentityHash(rec)};
+  a.recording = {rec.path(), RecordingContentHash(rec)};
   a.created = a.modified = "2014-05-31T12:00:00Z";
   a.footsteps = std::move(steps);
   return a;
@@ -153,32 +153,6 @@ TEST(AnnotationValidation, ValidateFootstepReportsDuplicatesBothWays) {
   const std::vector<Footstep> all = {Step(rec, 1, 0, 80, 60), Step(rec, 2, 0, 81, 60)};
   EXPECT_EQ(ValidateFootstep(all[0], all, rec, nullptr).size(), 1u);
   EXPECT_EQ(ValidateFootstep(all[1], all, rec, nullptr).size(), 1u);
-}
-
-TEST(RecordingIdentity, CanonicalFormatUsesItsContentHash) {
-  const Recording& rec = *SmallScene().rec;
-  EXPECT_EQ(RecordingIdentityHash(rec), RecordingContentHash(rec.path()));
-}
-
-TEST(RecordingIdentity, RealPclzfAndTiffRecordings) {
-  const std::string pclzf = test::RequireShared("pcl-testdata/test/grabber_sequences/pclzf");
-  const std::string tiff = test::RequireShared("pcl-testdata/test/grabber_sequences/tiff");
-  const std::string h1 = RecordingIdentityHash(*OpenRecording(pclzf));
-  EXPECT_EQ(h1.rfind("sha256:", 0), 0u);
-  EXPECT_EQ(h1.size(), 7u + 64u);
-  EXPECT_EQ(h1, RecordingIdentityHash(*OpenRecording(pclzf)));
-  const std::string h2 = RecordingIdentityHash(*OpenRecording(tiff));
-  EXPECT_NE(h1, h2);  // Same frames, other files: another recording as far as files go.
-
-  // A moved copy keeps its identity; a copy missing a frame does not.
-  namespace fs = std::filesystem;
-  const std::string dir = test::ScratchDir("annotation_identity_copy");
-  fs::copy(pclzf, dir + "/moved");
-  EXPECT_EQ(RecordingIdentityHash(*OpenRecording(dir + "/moved")), h1);
-  fs::copy(pclzf, dir + "/short");
-  for (const auto& e : fs::directory_iterator(dir + "/short"))
-    if (e.path().filename().string().rfind("frame_20121214T142256.332395", 0) == 0) fs::remove(e.path());
-  EXPECT_NE(RecordingIdentityHash(*OpenRecording(dir + "/short")), h1);
 }
 
 TEST(AnnotationValidation, DepthCheckOnARealFrame) {

@@ -56,7 +56,7 @@ struct Footstep {
 
 struct RecordingRef {
   std::string path;          // As stored: relative to the annotation file's folder, or absolute.
-  std::string content_hash;  // "sha256:..." (annotation/recording_identity.h).
+  std::string content_hash;  // "sha256:..." (sensor/recording.h: RecordingContentHash).
 };
 
 struct AnnotationFile {

@@ -5,7 +5,7 @@
 #include <map>
 #include <tuple>
 
-#include "trailpatch/annotation/recording_identity.h"
+#include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/parallel.h"
 #include "trailpatch/util/strings.h"
 
@@ -139,7 +139,7 @@ std::vector<ValidationMessage> ValidateFootstep(const Footstep& footstep,
 AnnotationValidationReport ValidateAnnotations(const AnnotationFile& a, const Recording& recording,
                                      const AnnotationValidationOptions& options) {
   AnnotationValidationReport report;
-  const std::string hash = RecordingIdentityHash(recording);
+  const std::string hash = RecordingContentHash(recording);
   if (hash != a.recording.content_hash)
     report.messages.push_back(
         {options.hash_mismatch_is_error ? ValidationSeverity::kError : ValidationSeverity::kWarning, 0, "recording",

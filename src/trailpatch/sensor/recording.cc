@@ -103,24 +103,39 @@ FrameReadResult Recording::TryRead(size_t i) const {
   return r;
 }
 
+namespace {
+
+// A frame's file for RecordingContentHash: its name relative to the recording folder (so moving the
+// folder keeps the hash; a TUM depth/x.png and rgb/x.png stay distinct) and its size.
+void HashRecordingFile(const std::string& recording_dir, const std::string& file, Sha256* h) {
+  namespace fs = std::filesystem;
+  if (file.empty()) {
+    h->Update("-\n");
+    return;
+  }
+  fs::path p(file);
+  if (!p.is_absolute()) p = fs::path(recording_dir) / p;
+  std::string name = p.lexically_normal()
+                         .lexically_relative(fs::path(recording_dir).lexically_normal())
+                         .string();
+  if (name.empty() || StartsWith(name, "..")) name = p.filename().string();
+  std::error_code ec;
+  const auto size = fs::file_size(p, ec);
+  h->Update(name + " " + (ec ? std::string("-1") : std::to_string(size)) + "\n");
+}
+
+}  // namespace
+
 std::string RecordingContentHash(const Recording& rec) {
   if (rec.format() == "trailpatch") return RecordingContentHash(rec.path());
   Sha256 h;
-  auto add = [&](const std::string& s) {
-    h.Update(s);
-    h.Update("\n");
-  };
-  add(rec.format());
-  add(rec.intrinsics().ToJson().dump());
+  h.Update("trailpatch-recording-identity 2\n" + rec.format() + "\n");
+  h.Update(rec.intrinsics().ToJson().dump() + "\n");
   for (const FrameEntry& e : rec.entries()) {
-    add(FormatDouble(e.timestamp_s));
-    for (const std::string* f : {&e.depth_file, &e.rgb_file, &e.calib_file}) {
-      if (f->empty()) continue;
-      std::error_code ec;
-      const auto size = std::filesystem::file_size(*f, ec);
-      add(std::filesystem::path(*f).filename().string() + " " +
-          (ec ? std::string("missing") : std::to_string(size)));
-    }
+    h.Update(FormatDouble(e.timestamp_s) + "\n");
+    HashRecordingFile(rec.path(), e.depth_file, &h);
+    HashRecordingFile(rec.path(), e.rgb_file, &h);
+    HashRecordingFile(rec.path(), e.calib_file, &h);
   }
   return "sha256:" + h.HexDigest();
 }

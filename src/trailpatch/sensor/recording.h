@@ -90,9 +90,17 @@ class Recording {
   double depth_scale_m_ = 0.0;
 };
 
-// "sha256:..." identifying a recording's content: for trailpatch's format the hash of its index
-// files (RecordingContentHash(dir) in canonical_format.h); for the others the hash of the format,
-// intrinsics and every frame's timestamp, file names and file sizes (cheap: no image is read).
+// "sha256:..." identifying a recording: what annotation files and reports record so that footsteps
+// are never silently applied to another recording.
+//  - trailpatch format: RecordingContentHash(dir) (canonical_format.h: the bytes of
+//    recording.json, frames.csv and imu.csv).
+//  - every other format (TUM, PCLZF, PCD, TIFF): SHA-256 over the format name, the intrinsics and,
+//    per frame in order, the timestamp (shortest round-trip decimal) and the depth, rgb and
+//    calibration file names relative to the recording folder with each file's size in bytes.
+//    Hashing every frame's bytes would read gigabytes for an hour of trail; names + sizes + times
+//    catch a different, truncated or re-exported recording without that cost, and a moved folder
+//    keeps its hash (names are relative to it, never to the working directory). A missing file
+//    hashes as size -1 (the frame itself is reported as bad when it is read).
 std::string RecordingContentHash(const Recording& recording);
 
 // Detects the format of `path` (a directory): trailpatch (recording.json), tum (depth.txt),

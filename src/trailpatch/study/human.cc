@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <map>
 
-#include "trailpatch/annotation/recording_identity.h"
 #include "trailpatch/pipeline/pipeline.h"
+#include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/hash.h"
 #include "trailpatch/util/parallel.h"
@@ -96,7 +96,7 @@ Json RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string
               {"input",
                {{"recording", fs::absolute(rec.path()).lexically_normal().string()},
                 {"format", rec.format()},
-                {"content_hash", RecordingIdentityHash(rec)},
+                {"content_hash", RecordingContentHash(rec)},
                 {"annotations", fs::absolute(ann_path).lexically_normal().string()},
                 {"annotations_hash", FileContentHash(ann_path)}}},
               {"options", options.pipeline.ToJson()},
