@@ -2,6 +2,7 @@
 // error naming the file, the line, the footstep id and the field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -142,23 +143,39 @@ TEST(AnnotationFile, SchemaErrorsNameFileLineIdAndField) {
   }
 }
 
+// The 1-based line of the first occurrence of `needle` in `text`.
+long LineOf(const std::string& text, const std::string& needle) {
+  const size_t pos = text.find(needle);
+  EXPECT_NE(pos, std::string::npos) << needle;
+  return 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+}
+
 TEST(AnnotationFile, TopLevelErrors) {
   const AnnotationFile a = Sample();
   Json j = AnnotationToJson(a);
-  auto error_with = [&](const std::function<void(Json&)>& change) {
+  // Errors of the top-level keys (and of recording's) name the line of the key.
+  auto error_with = [&](const std::function<void(Json&)>& change, const std::string& key) {
     Json k = j;
     change(k);
-    return ErrorOf([&] { ParseAnnotation(DumpJson(k), "b.json"); });
+    const std::string text = DumpJson(k);
+    const std::string where = key.empty() ? "b.json" : "b.json:" + std::to_string(LineOf(text, "\"" + key + "\":"));
+    return std::pair{ErrorOf([&] { ParseAnnotation(text, "b.json"); }), where};
   };
-  EXPECT_EQ(error_with([](Json& k) { k["schema_version"] = 2; }),
-            "b.json: schema_version: this trailpatch reads schema_version 1, the file has 2");
-  EXPECT_EQ(error_with([](Json& k) { k.erase("schema_version"); }), "b.json: schema_version: missing required field");
-  EXPECT_EQ(error_with([](Json& k) { k["recording"]["content_hash"] = "md5:abc"; }),
-            "b.json: recording.content_hash: expected \"sha256:\" and 64 hex digits, got \"md5:abc\"");
-  EXPECT_EQ(error_with([](Json& k) { k["created"] = "yesterday"; }).substr(0, 43),
-            "b.json: created: expected an ISO-8601 UTC t");
-  EXPECT_NE(error_with([](Json& k) { k["extra"] = 1; }).find("b.json: extra: unknown key"), std::string::npos);
-  EXPECT_EQ(error_with([](Json& k) { k["footsteps"] = Json::object(); }), "b.json: footsteps: expected an array");
+  auto [version, at_version] = error_with([](Json& k) { k["schema_version"] = 2; }, "schema_version");
+  EXPECT_EQ(version, at_version + ": schema_version: this trailpatch reads schema_version 1, the file has 2");
+  EXPECT_NE(at_version, "b.json");
+  EXPECT_EQ(error_with([](Json& k) { k.erase("schema_version"); }, "").first,
+            "b.json: schema_version: missing required field");
+  auto [hash, at_hash] = error_with([](Json& k) { k["recording"]["content_hash"] = "md5:abc"; }, "content_hash");
+  EXPECT_EQ(hash, at_hash + ": recording.content_hash: expected \"sha256:\" and 64 hex digits, got \"md5:abc\"");
+  auto [created, at_created] = error_with([](Json& k) { k["created"] = "yesterday"; }, "created");
+  EXPECT_EQ(created.rfind(at_created + ": created: expected an ISO-8601 UTC time", 0), 0u) << created;
+  auto [extra, at_extra] = error_with([](Json& k) { k["extra"] = 1; }, "extra");
+  EXPECT_EQ(extra.rfind(at_extra + ": extra: unknown key", 0), 0u) << extra;
+  auto [rec_extra, at_rec_extra] = error_with([](Json& k) { k["recording"]["pth"] = "x"; }, "pth");
+  EXPECT_EQ(rec_extra.rfind(at_rec_extra + ": recording.pth: unknown key", 0), 0u) << rec_extra;
+  auto [steps, at_steps] = error_with([](Json& k) { k["footsteps"] = Json::object(); }, "footsteps");
+  EXPECT_EQ(steps, at_steps + ": footsteps: expected an array");
   EXPECT_EQ(ErrorOf([] { ParseAnnotation("[]", "c.json"); }),
             "c.json: (top level): expected a JSON object (a trailpatch annotation file)");
 }

@@ -19,16 +19,30 @@
 namespace trailpatch {
 namespace {
 
-// The 1-based line on which each element of the top-level array `key` starts. `text` must already
-// have parsed as JSON (so it is well formed and this scanner can stay simple). nlohmann::json
-// keeps no positions; this lets every schema error name the line of its footstep.
-std::vector<long> TopLevelArrayElementLines(const std::string& text, const std::string& key) {
-  std::vector<long> lines;
-  long line = 1;
-  int depth = 0;
-  int array_depth = -1;  // Depth inside the array we want, while in it.
+// Where things are in the text, so that every schema error names a line: nlohmann::json keeps no
+// positions. `keys` holds the 1-based line of each key of the top-level object and of the objects
+// directly inside it ("annotator", "recording", "recording.content_hash"), `footsteps` the line on
+// which each element of the top-level "footsteps" array starts. `text` must already have parsed as
+// JSON (so it is well formed and this scanner can stay simple).
+struct SourceLines {
+  std::map<std::string, long> keys;
+  std::vector<long> footsteps;
+};
+
+SourceLines ScanSourceLines(const std::string& text) {
+  struct Open {
+    bool object;
+    bool plain;  // This container and all around it are objects (no array on the way).
+    std::string path;
+  };
+  SourceLines out;
+  std::vector<Open> stack;
+  std::string pending_key;  // Path of the key whose value comes next.
   bool expect_element = false;
-  std::string last_key;  // Last string at depth 1 that was followed by ':'.
+  long line = 1;
+  auto in_footsteps = [&] {
+    return stack.size() == 2 && !stack.back().object && stack.back().path == "footsteps";
+  };
   for (size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
@@ -37,47 +51,50 @@ std::vector<long> TopLevelArrayElementLines(const std::string& text, const std::
     }
     if (c == ' ' || c == '\t' || c == '\r') continue;
     if (expect_element && c != ']') {
-      lines.push_back(line);
+      out.footsteps.push_back(line);
       expect_element = false;
     }
     if (c == '"') {
+      const long string_line = line;
       std::string s;
       size_t j = i + 1;
       for (; j < text.size() && text[j] != '"'; ++j) {
-        if (text[j] == '\\') ++j;  // Skip the escaped character.
+        if (text[j] == '\\') ++j;  // Skip the escaped character (keys we look for have none).
         else s += text[j];
       }
       i = j;
-      if (depth == 1) {
-        size_t k = j + 1;
-        while (k < text.size() && std::isspace(static_cast<unsigned char>(text[k]))) {
-          if (text[k] == '\n') ++line;
-          ++k;
-        }
-        if (k < text.size() && text[k] == ':') {
-          last_key = s;
-          i = k;
-        }
+      if (stack.empty() || !stack.back().object) continue;
+      size_t k = j + 1;
+      long after = line;
+      while (k < text.size() && std::isspace(static_cast<unsigned char>(text[k]))) {
+        if (text[k] == '\n') ++after;
+        ++k;
+      }
+      if (k < text.size() && text[k] == ':') {  // A key, not a string value.
+        pending_key = stack.back().path.empty() ? s : stack.back().path + "." + s;
+        if (stack.back().plain && stack.size() <= 2) out.keys.emplace(pending_key, string_line);
+        line = after;
+        i = k;
       }
       continue;
     }
     if (c == '{' || c == '[') {
-      ++depth;
-      if (c == '[' && depth == 2 && last_key == key && array_depth < 0) {
-        array_depth = depth;
-        expect_element = true;
-      }
+      const bool parent_plain = stack.empty() || stack.back().plain;
+      const bool parent_object = stack.empty() || stack.back().object;
+      stack.push_back({c == '{', parent_plain && parent_object && c == '{',
+                       parent_object ? pending_key : std::string()});
+      pending_key.clear();
+      if (in_footsteps()) expect_element = true;
       continue;
     }
     if (c == '}' || c == ']') {
-      if (depth == array_depth && c == ']') array_depth = -2;  // Done: only the first such array.
+      if (!stack.empty()) stack.pop_back();
       expect_element = false;
-      --depth;
       continue;
     }
-    if (c == ',' && depth == array_depth) expect_element = true;
+    if (c == ',' && in_footsteps()) expect_element = true;
   }
-  return lines;
+  return out;
 }
 
 bool IsSha256Hash(const std::string& s) {
@@ -192,35 +209,56 @@ AnnotationFile ParseAnnotation(const std::string& text, const std::string& sourc
   const Json j = ParseJson(text, source_name);
   const JsonReader r(j, source_name);
   if (!j.is_object()) r.Fail("expected a JSON object (a trailpatch annotation file)");
+  const SourceLines lines = ScanSourceLines(text);
+  // A reader of the top-level object whose errors name the line of `key` ("recording.path").
+  auto at = [&](const std::string& key) {
+    const auto it = lines.keys.find(key);
+    return JsonReader(j, it == lines.keys.end() ? source_name
+                                                : source_name + ":" + std::to_string(it->second));
+  };
+  // Unknown keys named with their line (the first one, as JsonReader::RejectUnknownKeys would).
+  auto reject_unknown = [&](const Json& object, const std::string& prefix,
+                            const std::vector<std::string>& allowed) {
+    for (auto it = object.begin(); it != object.end(); ++it)
+      if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
+        const JsonReader where = at(prefix + it.key());
+        (prefix.empty() ? where : where[prefix.substr(0, prefix.size() - 1)])
+            .RejectUnknownKeys(allowed);
+      }
+  };
   AnnotationFile a;
   // The version first: a newer file's other keys are not ours to judge.
-  const long long version = r["schema_version"].Integer();
+  const long long version = at("schema_version")["schema_version"].Integer();
   if (version != kAnnotationSchemaVersion)
-    r["schema_version"].Fail("this trailpatch reads schema_version " +
-                             std::to_string(kAnnotationSchemaVersion) + ", the file has " +
-                             std::to_string(version));
-  r.RejectUnknownKeys({"schema_version", "recording", "annotator", "created", "modified", "footsteps"});
-  const JsonReader rec = r["recording"];
-  rec.RejectUnknownKeys({"path", "content_hash"});
-  a.recording.path = rec["path"].String();
-  if (a.recording.path.empty()) rec["path"].Fail("expected the recording folder, got an empty string");
-  a.recording.content_hash = rec["content_hash"].String();
+    at("schema_version")["schema_version"].Fail("this trailpatch reads schema_version " +
+                                                std::to_string(kAnnotationSchemaVersion) +
+                                                ", the file has " + std::to_string(version));
+  reject_unknown(j, "", {"schema_version", "recording", "annotator", "created", "modified", "footsteps"});
+  const JsonReader rec = at("recording")["recording"];
+  if (!rec.json().is_object()) rec.Fail("expected an object {\"path\", \"content_hash\"}");
+  reject_unknown(rec.json(), "recording.", {"path", "content_hash"});
+  const JsonReader path = at("recording.path")["recording"]["path"];
+  a.recording.path = path.String();
+  if (a.recording.path.empty()) path.Fail("expected the recording folder, got an empty string");
+  const JsonReader hash = at("recording.content_hash")["recording"]["content_hash"];
+  a.recording.content_hash = hash.String();
   if (!IsSha256Hash(a.recording.content_hash))
-    rec["content_hash"].Fail("expected \"sha256:\" and 64 hex digits, got \"" +
-                             a.recording.content_hash + "\"");
-  a.annotator = r["annotator"].String();
-  a.created = r["created"].String();
-  if (!IsIso8601Utc(a.created)) r["created"].Fail("expected an ISO-8601 UTC time such as 2014-05-31T12:00:00Z, got \"" + a.created + "\"");
-  a.modified = r["modified"].String();
-  if (!IsIso8601Utc(a.modified)) r["modified"].Fail("expected an ISO-8601 UTC time such as 2014-05-31T12:00:00Z, got \"" + a.modified + "\"");
+    hash.Fail("expected \"sha256:\" and 64 hex digits, got \"" + a.recording.content_hash + "\"");
+  a.annotator = at("annotator")["annotator"].String();
+  for (auto [key, value] : {std::pair{"created", &a.created}, std::pair{"modified", &a.modified}}) {
+    const JsonReader t = at(key)[key];
+    *value = t.String();
+    if (!IsIso8601Utc(*value))
+      t.Fail("expected an ISO-8601 UTC time such as 2014-05-31T12:00:00Z, got \"" + *value + "\"");
+  }
 
-  const JsonReader steps = r["footsteps"];
+  const JsonReader steps = at("footsteps")["footsteps"];
   const size_t n = steps.Size();
-  const std::vector<long> lines = TopLevelArrayElementLines(text, "footsteps");
   std::map<int, size_t> index_of_id;
   a.footsteps.reserve(n);
   for (size_t i = 0; i < n; ++i) {
-    const std::string where = source_name + (i < lines.size() ? ":" + std::to_string(lines[i]) : "");
+    const std::string where =
+        source_name + (i < lines.footsteps.size() ? ":" + std::to_string(lines.footsteps[i]) : "");
     const std::string base = "footsteps[" + std::to_string(i) + "]";
     const JsonReader plain(steps.At(i).json(), where, base);
     if (!plain.json().is_object()) plain.Fail("expected an object (a footstep)");
