@@ -109,7 +109,18 @@ TEST(FootstepPatch, RockTopIsConvexWithTheSphereCurvature) {
   EXPECT_NEAR(f.fit.patch.kmin(), k, 0.15 * std::abs(k)) << FitStatusName(f.fit.status);
   EXPECT_NEAR(f.fit.patch.kmax(), k, 0.15 * std::abs(k));
   EXPECT_EQ(f.fit.status, FitStatus::kOk) << FitStatusName(f.fit.status);
-  EXPECT_LT(f.dong_deg, 5.0);  // The top of a sphere faces up.
+  // The patch normal is the sphere's normal at the patch's vertex (which the fit may place off the
+  // very top: the camera sees only the near side of the rock, so the neighbourhood's centroid lies
+  // towards it), and DoNG is that normal's angle to -g: small near the top.
+  const Eigen::Vector3d centre = test::RockCentre(s.scene, 0);
+  const Eigen::Vector3d sphere_normal = (f.fit.patch.c - centre).normalized();
+  const Eigen::Vector3d up = -test::SceneGravity();
+  const double rad_to_deg = 180.0 / M_PI;
+  EXPECT_NEAR((f.fit.patch.c - centre).norm(), test::kRockRadiusM, 0.005);  // The vertex is on it.
+  EXPECT_LT(std::acos(std::min(1.0, f.fit.patch.Normal().dot(sphere_normal))) * rad_to_deg, 2.0);
+  ASSERT_TRUE(f.has_dong);
+  EXPECT_NEAR(f.dong_deg, std::acos(std::min(1.0, sphere_normal.dot(up))) * rad_to_deg, 2.0);
+  EXPECT_LT(f.dong_deg, 15.0) << "vertex " << f.fit.patch.c.transpose() << ", seed " << f.seed_point.transpose();
   EXPECT_TRUE(Inside(f.boundary_px, top));
 
   // With the paper's filter the rock is smoothed but stays convex.

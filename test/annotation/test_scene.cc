@@ -29,6 +29,10 @@ Eigen::Vector3d Ray(const Intrinsics& k, double u, double v) {
 // Horizontal forward direction in the camera frame: [1 0 0] x g (the paper's step 5 direction).
 Eigen::Vector3d Forward() { return Eigen::Vector3d::UnitX().cross(SceneGravity()).normalized(); }
 
+}  // namespace
+
+Eigen::Vector3d SceneGravity() { return Eigen::Vector3d(0, std::sqrt(0.5), std::sqrt(0.5)); }
+
 Eigen::Vector3d RockCentre(const TestScene& s, int k) {
   const Eigen::Vector3d g = SceneGravity();
   const Eigen::Vector3d d = Ray(s.intrinsics, s.rock_pixel.x(), s.rock_pixel.y());
@@ -36,10 +40,6 @@ Eigen::Vector3d RockCentre(const TestScene& s, int k) {
   // The sphere's centre lies (radius - height) below the ground; the camera moves forward.
   return ground + g * (kRockRadiusM - kRockHeightM) - Forward() * (kStepM * k);
 }
-
-}  // namespace
-
-Eigen::Vector3d SceneGravity() { return Eigen::Vector3d(0, std::sqrt(0.5), std::sqrt(0.5)); }
 
 double SceneDepth(const TestScene& s, int k, double u, double v, bool* on_rock) {
   if (on_rock) *on_rock = false;

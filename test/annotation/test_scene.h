@@ -30,6 +30,8 @@ struct TestScene {
 
 // Gravity (unit, down) in the camera frame: (0, sin 45, cos 45).
 Eigen::Vector3d SceneGravity();
+// [m] The centre of the rock's sphere at frame k, in the camera frame.
+Eigen::Vector3d RockCentre(const TestScene& s, int k);
 // The scene at frame k: depth [m] along the ray of (u, v); NaN when no surface is hit.
 double SceneDepth(const TestScene& s, int k, double u, double v, bool* on_rock = nullptr);
 
