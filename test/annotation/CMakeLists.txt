@@ -40,4 +40,6 @@ add_test(NAME annotation_gui
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/annotate_gui_test.sh
           $<TARGET_FILE:trailpatch> $<TARGET_FILE:annotation_fixture> $<TARGET_FILE:x11_screenshot>
           ${PROJECT_BINARY_DIR}/test-artifacts)
-set_tests_properties(annotation_gui PROPERTIES TIMEOUT 180)
+set_tests_properties(annotation_gui PROPERTIES TIMEOUT 180
+  ATTACHED_FILES_ON_FAIL ${PROJECT_BINARY_DIR}/test-artifacts/annotate_gui/failure.png
+  ATTACHED_FILES ${PROJECT_BINARY_DIR}/test-artifacts/annotate_gui/annotate.png)

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The annotator window tested for real (issue 5): a private Xvfb display, `trailpatch annotate`
 # on a recording the test writes itself, driven by xdotool with real (XTEST) key presses and
-# mouse clicks: step frames, click two footsteps, step the subject video, drag one, undo, redo,
-# right-click delete, quit. After each action the file on disk is checked (every change is saved
+# mouse clicks: End / Home, step frames, L / R / P, click two footsteps, step the subject video,
+# drag one, undo, redo, right-click delete, jump to a footstep from the list, quit. A missing Xvfb or xdotool fails the test (it is
+# never skipped). After each action the file on disk is checked (every change is saved
 # at once), at the end it must hold exactly one footstep at the right frame and pixel. A
 # screenshot is kept as a test artefact.
 # Usage: annotate_gui_test.sh TRAILPATCH ANNOTATION_FIXTURE X11_SCREENSHOT ARTIFACT_DIR
@@ -91,6 +92,12 @@ click() {  # click U V [BUTTON]: at image pixel (U, V); at scale 1 screen = orig
   xdotool mousemove --sync $((ix + $1)) $((iy + $2)) click "${3:-1}"
 }
 
+# 0. End / Home jump to the last and the first frame (20 frames: 0..19).
+xdotool key End
+wait_for frame 19
+xdotool key Home
+wait_for frame 0
+
 # 1. Three frames forward, left foot, click: footstep 1 at frame 3, pixel (100, 120).
 xdotool key Right Right Right
 wait_for frame 3
@@ -99,14 +106,23 @@ click 100 120
 wait_for footsteps 1
 [[ "$(rows)" =~ ^1,3,[0-9.]+,100,120,left,s1,t1,1,,video.avi,0$ ]] || fail "after the first click the file holds: $(rows)"
 
-# 2. Ten frames forward, the subject video five frames on, click: footstep 2 at frame 13.
+# 2. Ten frames forward (nothing is selected there, so R and P set the defaults for new
+#    footsteps), the subject video five frames on (and > / < ten on and back), click: footstep 2
+#    at frame 13, right foot, pass 2.
 xdotool key shift+Right
 wait_for frame 13
+wait_for selected 0
+xdotool key r p
 xdotool key period period period period period
+wait_for video_frame 5
+xdotool key greater
+wait_for video_frame 15
+xdotool key less
 wait_for video_frame 5
 click 300 200
 wait_for footsteps 2
-[[ "$(rows | sed -n 2p)" =~ ^2,13,[0-9.]+,300,200,left,s1,t1,1,,video.avi,5$ ]] || fail "second footstep: $(rows)"
+[[ "$(rows | sed -n 2p)" =~ ^2,13,[0-9.]+,300,200,right,s1,t1,2,,video.avi,5$ ]] || fail "second footstep: $(rows)"
+[[ "$(rows | sed -n 1p)" =~ ^1,3,[0-9.]+,100,120,left,s1,t1,1,,video.avi,0$ ]] || fail "R / P changed the first footstep: $(rows)"
 
 # 3. Drag it 10 px right and 5 down.
 rev=$(field revision)
@@ -131,11 +147,20 @@ wait_for frame 13
 click 300 200 3
 wait_for footsteps 1
 
-# 6. Back to the annotated frame, keep a screenshot (with the patch outline), quit.
+# 6. Back to the annotated frame with N, then from the first frame by clicking the footstep in
+#    the list (jump-to); keep a screenshot (with the patch outline), quit.
 xdotool key shift+n
 wait_for frame 3
+xdotool key Home
+wait_for frame 0
+wait_for selected 0
+sleep 0.3  # The window rewrites the list's position after Qt's layout pass.
+xdotool mousemove --sync "$(field list_first_x)" "$(field list_first_y)" click 1
+wait_for frame 3
+wait_for selected 1
 sleep 0.5
 "$screenshot" "$work/annotate.png" || fail "cannot take the screenshot"
+[[ $(stat -c %s "$work/annotate.png") -gt 10000 ]] || fail "the screenshot $work/annotate.png is (nearly) empty"
 xdotool key q
 for _ in $(seq 100); do
   kill -0 "$app_pid" 2>/dev/null || break

@@ -6,6 +6,7 @@
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QEvent>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
@@ -301,6 +302,10 @@ class AnnotatorWindow : public QMainWindow {
     QMainWindow::showEvent(e);
     ScheduleLayout();
   }
+  bool eventFilter(QObject* watched, QEvent* e) override {
+    if (e->type() == QEvent::Move || e->type() == QEvent::Resize) ScheduleLayout();
+    return QMainWindow::eventFilter(watched, e);
+  }
 
  private:
   long long LastFrame() const { return static_cast<long long>(recording_.size()) - 1; }
@@ -334,6 +339,8 @@ class AnnotatorWindow : public QMainWindow {
     list_->setMinimumWidth(360);
     list_layout->addWidget(list_);
     right->addWidget(list_box, 1);
+    // The list moves when the panel above it changes size: keep --layout-out current.
+    list_box->installEventFilter(this);
     top->addLayout(right, 1);
     setCentralWidget(central);
     statusBar()->setSizeGripEnabled(false);
@@ -372,6 +379,13 @@ class AnnotatorWindow : public QMainWindow {
     patch_label_ = new QLabel(box);
     patch_label_->setWordWrap(true);
     patch_label_->setTextFormat(Qt::RichText);
+    // Room for the status, kmin / kmax, residual / coverage, DoNG / DoN and a note, so the panel
+    // (and the list below it) keeps its place whether or not a footstep is selected.
+    const int line = patch_label_->fontMetrics().lineSpacing();
+    patch_label_->setMinimumHeight(5 * line);
+    patch_label_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    selected_label_->setMinimumHeight(2 * line);
+    selected_label_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
     form->addRow("patch", patch_label_);
     messages_label_ = new QLabel(box);
     messages_label_->setWordWrap(true);
@@ -943,6 +957,10 @@ class AnnotatorWindow : public QMainWindow {
     if (options_.layout_file.empty() || !isVisible()) return;
     const QPoint origin = image_->mapToGlobal(QPoint(0, 0));
     const Intrinsics& k = recording_.intrinsics();
+    // The centre of the footstep list's first row on the screen (-1 when the list is empty).
+    QPoint first_row(-1, -1);
+    if (list_->count() > 0)
+      first_row = list_->viewport()->mapToGlobal(list_->visualItemRect(list_->item(0)).center());
     const Json j = {{"image_x", origin.x()},
                     {"image_y", origin.y()},
                     {"scale", image_->scale()},
@@ -954,6 +972,8 @@ class AnnotatorWindow : public QMainWindow {
                     {"revision", session_->editor().revision()},
                     {"saved", session_->saved()},
                     {"video_frame", video_ ? video_frame_ : -1},
+                    {"list_first_x", first_row.x()},
+                    {"list_first_y", first_row.y()},
                     {"window_id", static_cast<unsigned long long>(winId())}};
     try {
       WriteJsonFile(options_.layout_file, j);

@@ -28,7 +28,9 @@ struct AnnotatorOptions {
   // Test hook: a JSON file written whenever the window's geometry changes, giving the screen
   // position of image pixel (0, 0)'s top-left corner and the scale:
   //   {"image_x", "image_y", "scale", "width", "height", "frame"}. Screen point (x, y) is image
-  //   pixel ((x - image_x + 0.5) / scale - 0.5, ...) (pixel centres at integers).
+  //   pixel ((x - image_x + 0.5) / scale - 0.5, ...) (pixel centres at integers). Also the state
+  //   (selected, footsteps, revision, saved, video_frame) and the screen centre of the footstep
+  //   list's first row (list_first_x, list_first_y; -1 when empty).
   std::string layout_file;
   FootstepPatchOptions patch;  // The live preview's fit.
 
