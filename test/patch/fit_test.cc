@@ -323,6 +323,65 @@ TEST(FitDegenerate, NotConvergedKeepsOutputsFinite) {
   ExpectAllFinite(fit);
 }
 
+// The stopping rules of fit.h step 5 on their own. With the step, gradient and cost rules
+// switched off, a solve can only end by running into the floor of double rounding, where no step
+// lowers the cost and LM rejects every step up to lambda = 1e32: that is a stall, converged, not
+// a failure (and the answer is the minimum).
+TEST(FitStopping, ACostThatNoLongerFallsIsConverged) {
+  const uint64_t seed = test::BaseSeed();
+  Rng rng(seed, 27);
+  FitOptions off;
+  off.center = CenterMode::kCentroidLine;
+  off.step_tolerance = 1e-300;
+  off.cost_tolerance = 0.0;
+  off.gradient_tolerance = 0.0;
+  off.max_iterations = 200;
+  FitOptions defaults;
+  defaults.center = CenterMode::kCentroidLine;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Patch truth = test::RandomPatch(kAllTypes[trial % 5], &rng);
+    const auto pts = test::AddKinectNoise(SamplePatch(truth, 50, &rng), &rng);
+    const PatchFit floor = FitPatch(pts, off);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " trial " + std::to_string(trial));
+    ASSERT_EQ(floor.status, FitStatus::kOk);
+    EXPECT_LT(floor.iterations, 200);
+    // The defaults stop earlier, at the same surface to far below its noise.
+    const PatchFit fit = FitPatch(pts, defaults);
+    ASSERT_TRUE(fit.ok());
+    EXPECT_LE(fit.iterations, floor.iterations);
+    EXPECT_NEAR(fit.patch.kmin(), floor.patch.kmin(), 1e-3);
+    EXPECT_NEAR(fit.patch.kmax(), floor.patch.kmax(), 1e-3);
+    EXPECT_LT(test::AngleBetween(fit.patch.Normal(), floor.patch.Normal()), 1e-4);
+  }
+}
+
+// Kinect depth comes in disparity steps: depth z is quantised to multiples of
+// dz = 2.85e-3 z^2 m (1/8 px disparity, 7.5 cm baseline, f = 525 px: 2.9 mm at 1 m, 11 mm at
+// 2 m), along the ray. Fits of quantised neighbourhoods must converge like noisy ones.
+TEST(FitStopping, DisparityQuantisedNeighbourhoodsConverge) {
+  const uint64_t seed = test::BaseSeed();
+  Rng rng(seed, 28);
+  int ok = 0, not_converged = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const Patch truth = test::RandomPatch(kAllTypes[trial % 5], &rng);
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& p : test::AddKinectNoise(SamplePatch(truth, 50, &rng), &rng)) {
+      const double step = 2.85e-3 * p.z() * p.z();
+      pts.push_back(p * (std::round(p.z() / step) * step / p.z()));
+    }
+    for (CenterMode mode : {CenterMode::kAuto, CenterMode::kCentroidLine}) {
+      FitOptions options;
+      options.center = mode;
+      const PatchFit fit = FitPatch(pts, options);
+      ExpectAllFinite(fit);
+      ok += fit.ok();
+      not_converged += fit.status == FitStatus::kNotConverged;
+    }
+  }
+  std::printf("disparity-quantised 50-point patches: ok %d, not_converged %d\n", ok, not_converged);
+  EXPECT_GE(ok, 0.99 * (ok + not_converged)) << "seed " << seed;
+}
+
 TEST(FitDegenerate, HugeAndTinyCoordinatesStayFinite) {
   Rng rng(test::BaseSeed(), 18);
   for (double scale : {1e-3, 1e3, 1e6}) {

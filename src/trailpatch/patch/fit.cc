@@ -236,10 +236,16 @@ double CostOnly(const State& s, const Neighbourhood& nb, const double* w) {
   return cost;
 }
 
+// Why a solve stopped (fit.h, step 5).
+enum class LmExit { kStep, kGradient, kCost, kExact, kStalled, kMaxIterations, kNonFinite };
+
 struct LmResult {
   bool converged = false;
   int iterations = 0;
+  LmExit exit = LmExit::kMaxIterations;
 };
+
+constexpr int kStallWindow = 5;  // Iterations over which a cost that no longer falls is a stall.
 
 // Levenberg-Marquardt as documented in fit.h, step 5.
 template <typename Model>
@@ -259,20 +265,43 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
   const double exact_cost = 1e-28 * static_cast<double>(nb.n) * nb.rho * nb.rho * w_mean;
 
   LmResult result;
-  Normal<Model> ne = Evaluate(model, *state, nb, w);
-  if (!(ne.cost > exact_cost)) {
-    result.converged = std::isfinite(ne.cost);
+  auto stop = [&result](LmExit why, bool converged) {
+    result.exit = why;
+    result.converged = converged;
     return result;
-  }
+  };
+  Normal<Model> ne = Evaluate(model, *state, nb, w);
+  if (!std::isfinite(ne.cost)) return stop(LmExit::kNonFinite, false);
+  if (!(ne.cost > exact_cost)) return stop(LmExit::kExact, true);
+  // cost_at[i % (kStallWindow + 1)]: the cost when iteration i began.
+  std::array<double, kStallWindow + 1> cost_at{};
   double lambda = lambda0, nu = 2.0;
+  bool fresh = true;  // `ne` is a new linearisation (start, or an accepted step).
+  Mat As;
+  Vec bs, D;
   while (result.iterations < max_iterations) {
+    cost_at[result.iterations % (kStallWindow + 1)] = ne.cost;
     ++result.iterations;
-    // Scaled problem: delta = S^-1 delta_s with S = diag(scale), A_s = S^-1 A S^-1.
-    const Mat As = inv_scale.asDiagonal() * ne.A * inv_scale.asDiagonal();
-    const Vec bs = inv_scale.cwiseProduct(ne.b);
-    Vec D = As.diagonal();
-    const double floor = 1e-12 * std::max(D.sum(), 1e-300) / N;
-    D = D.cwiseMax(floor);
+    if (fresh) {
+      // Scaled problem: delta = S^-1 delta_s with S = diag(scale), A_s = S^-1 A S^-1.
+      As = inv_scale.asDiagonal() * ne.A * inv_scale.asDiagonal();
+      bs = inv_scale.cwiseProduct(ne.b);
+      D = As.diagonal();
+      const double floor = 1e-12 * std::max(D.sum(), 1e-300) / N;
+      D = D.cwiseMax(floor);
+      // Stationary: the undamped Gauss-Newton step would remove at most gradient_tolerance of
+      // the cost (b^T A^-1 b, the squared Newton decrement; the D floor regularises gauge
+      // directions).
+      Mat A0 = As;
+      A0.diagonal() += 1e-12 * D;
+      const Eigen::LLT<Mat> llt0(A0);
+      if (llt0.info() == Eigen::Success) {
+        const double decrement = bs.dot(llt0.solve(bs));
+        if (decrement <= options.gradient_tolerance * ne.cost)
+          return stop(LmExit::kGradient, true);
+      }
+      fresh = false;
+    }
     Mat H = As;
     H.diagonal() += lambda * D;
     Eigen::LLT<Mat> llt(H);
@@ -282,11 +311,8 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
       continue;
     }
     const Vec step_s = llt.solve(-bs);
-    if (!step_s.allFinite()) break;
-    if (step_s.cwiseAbs().maxCoeff() <= options.step_tolerance) {
-      result.converged = true;
-      break;
-    }
+    if (!step_s.allFinite()) return stop(LmExit::kNonFinite, false);
+    if (step_s.cwiseAbs().maxCoeff() <= options.step_tolerance) return stop(LmExit::kStep, true);
     // Decrease the (damped Gauss-Newton) model predicts for this step: delta^T A delta +
     // 2 lambda delta^T D delta = -b^T delta + lambda delta^T D delta.
     const double predicted = step_s.dot(lambda * D.cwiseProduct(step_s) - bs);
@@ -301,20 +327,27 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
       const double old_cost = ne.cost;
       *state = trial;
       ne = trial_ne;
+      fresh = true;
       const double g3 = (2.0 * gain - 1.0) * (2.0 * gain - 1.0) * (2.0 * gain - 1.0);
       lambda *= std::max(1.0 / 3.0, 1.0 - g3);
       nu = 2.0;
-      if (actual <= options.cost_tolerance * old_cost || ne.cost <= exact_cost) {
-        result.converged = true;
-        break;
-      }
+      if (ne.cost <= exact_cost) return stop(LmExit::kExact, true);
+      if (actual <= options.cost_tolerance * old_cost) return stop(LmExit::kCost, true);
     } else {
       lambda *= nu;
       nu *= 2.0;
-      if (!(lambda < 1e32)) break;
+      if (!(lambda < 1e32)) break;  // No step of any length lowers the cost: see below.
     }
   }
-  return result;
+  // Out of iterations, or every step rejected up to lambda = 1e32. If the cost has not fallen
+  // by more than kStallWindow * cost_tolerance of itself over the last kStallWindow iterations,
+  // the solve sits at its floor (quantised or rounded data leave no measurable descent).
+  if (result.iterations >= kStallWindow) {
+    const double before = cost_at[(result.iterations - kStallWindow) % (kStallWindow + 1)];
+    if (before - ne.cost <= kStallWindow * options.cost_tolerance * ne.cost)
+      return stop(LmExit::kStalled, true);
+  }
+  return stop(LmExit::kMaxIterations, false);
 }
 
 // --- Weights (IROS 2011) ----------------------------------------------------------------------
@@ -342,6 +375,7 @@ LmResult Solve(const Model& model, const Neighbourhood& nb, const Eigen::Matrix3
     const LmResult r = SolveLm(model, nb, weights, options, max_iterations, lambda0, state);
     total.iterations += r.iterations;
     total.converged = r.converged;
+    total.exit = r.exit;
   }
   return total;
 }
@@ -693,7 +727,9 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
       bool attempt = options.center == CenterMode::kFree;
       if (options.center == CenterMode::kAuto && converged) {
         // Probe: one Gauss-Newton step of the free model from the line solution predicts the
-        // cost it can remove; skip the refinement when that is not significant.
+        // cost it can remove; skip the refinement when that is not significant. (The prediction,
+        // not the probe point's actual cost: near-spherical patches need several damped steps
+        // along the turn about the centre of curvature, where a full step overshoots.)
         const Normal<FreeModel> ne = Evaluate(free_model, s, nb, w);
         const FreeModel::Vec scale = FreeModel::Scales(nb.rho);
         const FreeModel::Vec inv_scale = scale.cwiseInverse();
@@ -875,6 +911,8 @@ bool FitOptions::Check(std::string* why) const {
   if (!finite_pos(step_tolerance)) return Fail(why, "step_tolerance: expected a finite value > 0");
   if (!(std::isfinite(cost_tolerance) && cost_tolerance >= 0.0))
     return Fail(why, "cost_tolerance: expected a finite value >= 0");
+  if (!(std::isfinite(gradient_tolerance) && gradient_tolerance >= 0.0))
+    return Fail(why, "gradient_tolerance: expected a finite value >= 0");
   if (!noise.Check(why)) return false;
   if (!(std::isfinite(min_extent_m) && min_extent_m >= 0.0))
     return Fail(why, "min_extent_m: expected a finite value >= 0");

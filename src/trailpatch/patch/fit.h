@@ -38,10 +38,30 @@
 //     Steps solve (A + lambda D) delta = -b, A = J^T W J, b = J^T W e, D = diag(A) of the scaled
 //     problem (k * rho, w, c / rho; entries clamped to >= 1e-12 trace / N), lambda starts at
 //     1e-4 and follows Nielsen's rule (x max(1/3, 1 - (2 rho_gain - 1)^3) on success, x nu,
-//     nu *= 2 on failure). Converged when the scaled step max(|dk| rho, |dw|, |dc| / rho) <=
-//     step_tolerance, or the accepted cost decrease <= cost_tolerance * cost, or the cost is
-//     <= 1e-28 n rho^2 w (exact data; w the mean weight). max_iterations without that:
-//     kNotConverged.
+//     nu *= 2 on failure). A solve has converged (reached a stationary point within tolerance)
+//     when any of these holds:
+//       step       the scaled step max(|dk| rho, |dw|, |dc| / rho) <= step_tolerance;
+//       gradient   the squared Newton decrement b_s^T A_s^-1 b_s (the cost the undamped
+//                  Gauss-Newton step could still remove) <= gradient_tolerance * cost, checked
+//                  at every new linearisation;
+//       cost       an accepted step lowered the cost by <= cost_tolerance * cost;
+//       exact      the cost is <= 1e-28 n rho^2 w (exact data; w the mean weight);
+//       stalled    the solve ran out of iterations, or every step was rejected up to
+//                  lambda = 1e32, but the cost fell by <= 5 cost_tolerance * cost over the last
+//                  5 iterations: it no longer decreases (quantised depth, float32 rounding), so
+//                  the point reached is the minimum to within what the data resolve.
+//     Otherwise (out of iterations while still descending, or a non-finite step): not
+//     converged, and the fit's status is kNotConverged unless kAuto falls back (below).
+//     Why these values (FitOptions): at 1e-8 the stop is ~1e-3 standard deviations from the
+//     exact minimum, far below the noise, and tighter rules fail on real data only because the
+//     cost of quantised / float32 points stops falling smoothly. Measured on the 3 real PCL floor
+//     frames (test/patch/real_floor_test.cc, 1415 neighbourhoods each of the raw and the
+//     bilateral-filtered cloud): kAuto and kCentroidLine converge on all of them (the old 1e-10
+//     step / 1e-12 cost rules left 1 raw neighbourhood not converged); kFree does not converge on
+//     23% (raw) / 40% (filtered) of them (33% / 56% with the previous step 1e-10 and cost
+//     1e-12 and no gradient rule): on these nearly flat patches the free vertex is not
+//     determined and LM is still sliding it, the cost falling ~1e-6 per iteration, when
+//     max_free_iterations runs out. That is kAuto's reason to exist, not a tolerance problem.
 //     Centre. A paraboloid fitted freely (8 parameters) is nearly degenerate: turning it about
 //     its centre of curvature (tilt phi, vertex slid by phi / k) changes the surface only through
 //     the 4th-order difference between a paraboloid and a sphere, so with sensor noise the
@@ -136,8 +156,14 @@ struct FitOptions {
   double free_center_min_f = 10.0;
   int max_iterations = 50;               // Per LM solve (centroid-line model).
   int max_free_iterations = 30;          // Free refinement solve.
-  double step_tolerance = 1e-10;         // [1] Scaled step.
-  double cost_tolerance = 1e-12;         // [1] Relative cost decrease.
+  // Stopping rules (step 5 above says how each is measured). Kinect depth is quantised (1 mm
+  // steps, disparity steps of several mm at 2 m) and float32 points carry ~1e-7 m of rounding, so
+  // the algebraic cost stops falling smoothly near 1e-9 of itself: tighter values only turn
+  // finished fits into kNotConverged. At these values the solution is within ~1e-3 standard
+  // deviations of the exact minimum (a Mahalanobis distance of sqrt(1e-8 (n - 8)) for n points).
+  double step_tolerance = 1e-9;          // [1] Scaled step: 1e-9 rho of vertex travel, 1e-9 rad.
+  double cost_tolerance = 1e-8;          // [1] Relative cost decrease of an accepted step.
+  double gradient_tolerance = 1e-8;      // [1] Newton decrement b^T A^-1 b relative to the cost.
   bool weighted = false;                 // IROS 2011 weighted fit (the paper's Step 12 does not).
   bool compute_covariance = false;       // Step 10.
   KinectNoiseModel noise;                // Point covariances when none are passed in.

@@ -76,6 +76,7 @@ Json PipelineOptions::ToJson() const {
         {"max_iterations", f.max_iterations},
         {"step_tolerance", f.step_tolerance},
         {"cost_tolerance", f.cost_tolerance},
+        {"gradient_tolerance", f.gradient_tolerance},
         {"weighted", f.weighted},
         {"compute_covariance", f.compute_covariance},
         {"depth_jump_min_gap_m", f.depth_jump_min_gap_m},
@@ -144,7 +145,7 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
     const JsonReader f = j["fit"];
     f.RejectUnknownKeys({"curvature_tolerance_per_m", "boundary_probability", "center",
                          "max_center_offset_ratio", "max_iterations", "step_tolerance",
-                         "cost_tolerance", "weighted", "compute_covariance",
+                         "cost_tolerance", "gradient_tolerance", "weighted", "compute_covariance",
                          "depth_jump_min_gap_m", "depth_jump_gap_fraction",
                          "coverage_cells_per_axis", "coverage_min_points_per_cell"});
     auto& o = fit;
@@ -156,6 +157,7 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
     Get(f, "max_iterations", &o.max_iterations);
     Get(f, "step_tolerance", &o.step_tolerance);
     Get(f, "cost_tolerance", &o.cost_tolerance);
+    Get(f, "gradient_tolerance", &o.gradient_tolerance);
     Get(f, "weighted", &o.weighted);
     Get(f, "compute_covariance", &o.compute_covariance);
     Get(f, "depth_jump_min_gap_m", &o.depth_jump_min_gap_m);
