@@ -56,8 +56,11 @@ struct Tally {
   std::vector<int> iterations;
 };
 
-void Check(const std::vector<Eigen::Vector3d>& pts, const std::string& where, Tally* tally) {
-  const PatchFit fit = FitPatch(pts, FitOptions());
+void Check(const std::vector<Eigen::Vector3d>& pts, const std::string& where, CenterMode center,
+           Tally* tally) {
+  FitOptions options;
+  options.center = center;
+  const PatchFit fit = FitPatch(pts, options);
   ++tally->fits;
   ++tally->count[fit.status];
   if (fit.ok()) tally->iterations.push_back(fit.iterations);
@@ -88,7 +91,7 @@ const char* const kFrames[] = {"frame_20121214T142255.814212.pcd",
 TEST(FitRealFloor, RawCloudNeighbourhoodsConverge) {
   const std::string dir = test::RequireShared("pcl-testdata/test/grabber_sequences/pcd");
   const uint64_t seed = test::BaseSeed();
-  Tally tally;
+  Tally tally, line;  // Default options (kAuto) and kCentroidLine.
   for (int f = 0; f < 3; ++f) {
     const PcdCloud cloud = ReadPcd(dir + "/" + kFrames[f]);
     ASSERT_TRUE(cloud.organized);
@@ -96,19 +99,22 @@ TEST(FitRealFloor, RawCloudNeighbourhoodsConverge) {
     for (int v = kSeedStridePx / 2; v < cloud.height; v += kSeedStridePx) {
       for (int u = kSeedStridePx / 2; u < cloud.width; u += kSeedStridePx) {
         if (!cloud.points[static_cast<size_t>(v) * cloud.width + u].allFinite()) continue;
-        Check(BallNeighbourhood(cloud, u, v, &rng),
-              "frame " + std::to_string(f) + " pixel " + std::to_string(u) + "," + std::to_string(v),
-              &tally);
+        const auto pts = BallNeighbourhood(cloud, u, v, &rng);
+        const std::string where =
+            "frame " + std::to_string(f) + " pixel " + std::to_string(u) + "," + std::to_string(v);
+        Check(pts, where, CenterMode::kAuto, &tally);
+        Check(pts, where, CenterMode::kCentroidLine, &line);
       }
     }
   }
-  Report("raw cloud", seed, &tally);
+  Report("raw cloud, auto", seed, &tally);
+  Report("raw cloud, centroid_line", seed, &line);
 }
 
 TEST(FitRealFloor, PipelineNeighbourhoodsOfTheFilteredCloudConverge) {
   const std::string dir = test::RequireShared("pcl-testdata/test/grabber_sequences/pcd");
   const uint64_t seed = test::BaseSeed();
-  Tally tally;
+  Tally tally, line;  // Default options (kAuto) and kCentroidLine.
   for (int f = 0; f < 3; ++f) {
     const PcdCloud raw = ReadPcd(dir + "/" + kFrames[f]);
     const Intrinsics intrinsics;  // Kinect defaults: reproduce these clouds exactly (SOURCE.md).
@@ -123,12 +129,15 @@ TEST(FitRealFloor, PipelineNeighbourhoodsOfTheFilteredCloudConverge) {
         const Neighbourhood nb = FindNeighbourhood(pre.cloud, intrinsics, centre, ++stream, nopt);
         std::vector<Eigen::Vector3d> pts;
         for (const auto& p : nb.points) pts.push_back(p.cast<double>());
-        Check(pts, "frame " + std::to_string(f) + " pixel " + std::to_string(u) + "," +
-                       std::to_string(v), &tally);
+        const std::string where =
+            "frame " + std::to_string(f) + " pixel " + std::to_string(u) + "," + std::to_string(v);
+        Check(pts, where, CenterMode::kAuto, &tally);
+        Check(pts, where, CenterMode::kCentroidLine, &line);
       }
     }
   }
-  Report("bilateral-filtered cloud, FindNeighbourhood", seed, &tally);
+  Report("filtered cloud, FindNeighbourhood, auto", seed, &tally);
+  Report("filtered cloud, FindNeighbourhood, centroid_line", seed, &line);
 }
 
 }  // namespace
