@@ -237,7 +237,10 @@ double CostOnly(const State& s, const Neighbourhood& nb, const double* w) {
 }
 
 // Why a solve stopped (fit.h, step 5).
-enum class LmExit { kStep, kGradient, kCost, kExact, kStalled, kMaxIterations, kNonFinite };
+enum class LmExit {
+  kStep, kGradient, kCost, kExact, kStalled, kMaxIterations, kNonFinite,
+  kHopeless,  // The caller's target cost is out of the quadratic model's reach.
+};
 
 struct LmResult {
   bool converged = false;
@@ -247,10 +250,13 @@ struct LmResult {
 
 constexpr int kStallWindow = 5;  // Iterations over which a cost that no longer falls is a stall.
 
-// Levenberg-Marquardt as documented in fit.h, step 5.
+// Levenberg-Marquardt as documented in fit.h, step 5. With target_cost >= 0 the solve gives up
+// (not converged) as soon as, at a new linearisation, even the undamped Gauss-Newton model
+// predicts a cost above target_cost: kAuto's free refinement is only kept below that cost.
 template <typename Model>
 LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
-                 const FitOptions& options, int max_iterations, double lambda0, State* state) {
+                 const FitOptions& options, int max_iterations, double lambda0, State* state,
+                 double target_cost = -1.0) {
   constexpr int N = Model::N;
   using Vec = typename Model::Vec;
   using Mat = Eigen::Matrix<double, N, N>;
@@ -299,6 +305,8 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
         const double decrement = bs.dot(llt0.solve(bs));
         if (decrement <= options.gradient_tolerance * ne.cost)
           return stop(LmExit::kGradient, true);
+        if (target_cost >= 0.0 && ne.cost - decrement > target_cost)
+          return stop(LmExit::kHopeless, false);
       }
       fresh = false;
     }
@@ -366,8 +374,10 @@ void ComputeVariances(const State& s, const Neighbourhood& nb, const Eigen::Matr
 template <typename Model>
 LmResult Solve(const Model& model, const Neighbourhood& nb, const Eigen::Matrix3d* cov,
                const FitOptions& options, int max_iterations, double lambda0, double* weights,
-               State* state) {
-  if (!options.weighted) return SolveLm(model, nb, nullptr, options, max_iterations, lambda0, state);
+               State* state, double target_cost = -1.0) {
+  // The target applies to the unweighted cost only (weights change between the rounds).
+  if (!options.weighted)
+    return SolveLm(model, nb, nullptr, options, max_iterations, lambda0, state, target_cost);
   LmResult total;
   for (int round = 0; round < 2; ++round) {
     ComputeVariances(*state, nb, cov, weights);
@@ -748,8 +758,15 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
       if (attempt) {
         State free_state = s;
         // Starts at a converged point with a probe that predicted the step well: little damping.
+        // kAuto keeps the refinement only if its F passes, i.e. below this cost: a solve whose
+        // own Gauss-Newton model no longer reaches it is crawling along the turn about the centre
+        // of curvature for nothing (smooth, filtered real data), and stops.
+        const double target =
+            options.center == CenterMode::kAuto
+                ? CostOnly(s, nb, w) / (1.0 + 2.0 * options.free_center_min_f / dof)
+                : -1.0;
         const LmResult free = Solve(free_model, nb, cov, options, options.max_free_iterations,
-                                    1e-8, weights.data(), &free_state);
+                                    1e-8, weights.data(), &free_state, target);
         fit.iterations += free.iterations;
         bool accept = options.center == CenterMode::kFree;
         if (!accept && free.converged && offset_ok(free_state)) {

@@ -76,7 +76,11 @@
 //                      than max_center_offset_ratio * rho off the centroid's axis; the refined
 //                      fit is kept if it converges, stays within that offset and its F passes
 //                      too. Noise-free paraboloids (F -> inf) come out exact; noisy neighbourhoods
-//                      keep the centroid-line solution.
+//                      keep the centroid-line solution. The refinement gives up early (keeping
+//                      the line solution) once, at a new linearisation, even its undamped
+//                      Gauss-Newton model predicts a cost above the one the F test needs,
+//                      RSS_line / (1 + 2 free_center_min_f / (n - 8)) (unweighted fits; on
+//                      smooth filtered floor data this halves the iterations spent).
 //     The free model does not move the vertex along an axis with |k| < tol (a cylinder's axis, a
 //     plane: pure gauge freedoms) nor turn about z when |kx - ky| < tol (a circular patch).
 //  6. Canonical frame: normal toward the viewpoint (else R <- R diag(1,-1,-1), k <- -k); type by
