@@ -443,7 +443,9 @@ class AnnotatorWindow : public QMainWindow {
     v->addLayout(row);
 
     QObject::connect(video_slider_, &QSlider::valueChanged, this, [this](int f) {
-      if (f != video_frame_) ShowVideoFrame(f);
+      if (f == video_frame_) return;
+      if (video_follows_) follow_box_->setChecked(false);  // Moved by hand: no longer following.
+      ShowVideoFrame(f);
     });
     QObject::connect(offset_spin_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this,
                      [this](double o) {
