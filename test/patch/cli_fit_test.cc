@@ -213,7 +213,7 @@ TEST(PointFile, EveryFormatGivesTheSamePoints) {
     ASSERT_EQ(f.points.size(), truth.size()) << path;
     const bool single = f.format == "pcd" || path.find("binary") != std::string::npos;
     for (size_t i = 0; i < truth.size(); ++i)
-      ASSERT_LT((f.points[i] - truth[i]).norm(), single ? 1e-6 : 0.0 + 1e-15) << path << " " << i;
+      ASSERT_LT((f.points[i] - truth[i]).norm(), single ? 1e-6 : 1e-15) << path << " " << i;
   }
   // Upper-case extensions and big-endian PLY.
   std::string be = "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty double x\n"
