@@ -35,11 +35,13 @@ std::string Resolve(const std::string& config_dir, const std::string& p) {
 
 // Generates (or reuses) a synthetic recording; returns its directory.
 std::string SynthEntry(const JsonReader& s, const std::string& dir, int threads, bool progress) {
-  s.RejectUnknownKeys({"frames", "seed", "terrain"});
+  s.RejectUnknownKeys({"frames", "seed", "terrain", "subjects", "passes"});
   SynthOptions o;
   o.frames = static_cast<int>(s.Has("frames") ? s["frames"].Integer() : o.frames);
   if (s.Has("seed")) o.seed = static_cast<uint64_t>(s["seed"].Integer());
   if (s.Has("terrain")) o.terrain.kind = s["terrain"].String();
+  if (s.Has("subjects")) o.footsteps.subjects = static_cast<int>(s["subjects"].Integer());
+  if (s.Has("passes")) o.footsteps.passes = static_cast<int>(s["passes"].Integer());
   o.threads = threads;
   std::string why;
   if (!o.Check(&why)) s.Fail(why);

@@ -4,7 +4,8 @@
 //
 // CONFIG: {"name": "...",
 //          "recordings": [{"name": "a", "recording": "path", "annotations": "path"},
-//                         {"name": "b", "synth": {"frames": 300, "seed": 1, "terrain": "rocks"}}],
+//                         {"name": "b", "synth": {"frames": 300, "seed": 1, "terrain": "rocks",
+//                                             "subjects": 1, "passes": 1}}],
 //          "pipeline": {...PipelineOptions overrides...},    (optional)
 //          "thresholds": "T.json",   (optional: used by auto instead of the derived thresholds)
 //          "seed": 1, "threads": 0, "scene": "auto|on|off"}  (optional)
