@@ -20,18 +20,18 @@ const Command kCommands[] = {
     {"synth", trailpatch::RunSynth, "generate a synthetic rocky trail recording with ground truth"},
     {"info", trailpatch::RunInfo, "describe a recording (format, frames, rates, gravity, IMU gaps)"},
     {"convert", trailpatch::RunConvert, "convert any supported recording to trailpatch's format"},
-#ifdef TRAILPATCH_WIP  // Open issues 3-6 (cmake -DTRAILPATCH_WIP=ON).
     {"fit", trailpatch::RunFit, "fit a curved contact patch to a point file"},
     {"auto", trailpatch::RunAuto, "the automatic salient-patch pipeline (paper Sec. III) on a recording"},
-    {"human", trailpatch::RunHumanCommand, "fit the patches at annotated footsteps (human-selected patches)"},
-    {"thresholds", trailpatch::RunThresholds, "statistics of human patches and the 3-sigma thresholds"},
-    {"report", trailpatch::RunReport, "Table I, Fig. 6, tests and index.html: human vs auto"},
-    {"experiment", trailpatch::RunExperimentCommand, "recordings + annotations -> human, thresholds, auto, report"},
     {"annotate", trailpatch::RunAnnotate, "desktop footstep annotator: (pixel, frame) per footstep, autosaved"},
     {"import-cvat", trailpatch::RunImportCvat, "CVAT for video 1.1 point tracks -> annotation file"},
     {"import-csv", trailpatch::RunImportCsv, "CSV frame,u,v[,foot,subject,trail,pass] -> annotation file"},
     {"export-csv", trailpatch::RunExportCsv, "annotation file -> CSV"},
     {"validate-annotations", trailpatch::RunValidateAnnotations, "check an annotation file against its recording"},
+#ifdef TRAILPATCH_WIP  // Open issue 6 (cmake -DTRAILPATCH_WIP=ON).
+    {"human", trailpatch::RunHumanCommand, "fit the patches at annotated footsteps (human-selected patches)"},
+    {"thresholds", trailpatch::RunThresholds, "statistics of human patches and the 3-sigma thresholds"},
+    {"report", trailpatch::RunReport, "Table I, Fig. 6, tests and index.html: human vs auto"},
+    {"experiment", trailpatch::RunExperimentCommand, "recordings + annotations -> human, thresholds, auto, report"},
 #endif
 };
 
