@@ -74,12 +74,19 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   r.gravity_in_cam = frame.gravity_in_cam;
   const auto t0 = Clock::now();
 
+  // Per-thread buffers, reused frame after frame: the images, clouds and integral tables are
+  // megabytes each, and fresh ones cost page faults and zeroing on every frame. Their content
+  // is rebuilt in full for each frame, so results do not depend on what ran before.
+  thread_local PreprocessedFrame pre;
+  thread_local IntegralMoments moments;
+
   // Stage I (steps 2-4).
-  const PreprocessedFrame pre = Preprocess(frame.depth_m, frame.intrinsics, options.preprocess);
+  Preprocess(frame.depth_m, frame.intrinsics, options.preprocess, &pre);
   const auto t1 = Clock::now();
 
   // Stages II-III (steps 5-9).
-  const SaliencyResult sal = ComputeSaliency(pre.down_cloud, pre.down_intrinsics,
+  moments.Build(pre.down_cloud);
+  const SaliencyResult sal = ComputeSaliency(pre.down_cloud, pre.down_intrinsics, moments,
                                              frame.gravity_in_cam, options.saliency);
   r.fixation_point = sal.fixation_point;
   r.counts = sal.counts;
