@@ -137,17 +137,19 @@ void BM_PatchSceneWritePng(benchmark::State& state) {
   PatchSceneSpec spec = TrailScene();
   spec.patch_grid = int(state.range(0));
   spec.patches.resize(size_t(state.range(1)));
-  const std::string path = TmpPath("scene.png");
+  // Kept after the run ($TMPDIR/trailpatch_bench_scene_GRID_N.png) to look at.
+  const std::string path = TmpPath("scene_" + std::to_string(state.range(0)) + "_" +
+                                   std::to_string(state.range(1)) + ".png");
   for (auto _ : state) WritePatchScene(path, spec);
-  std::filesystem::remove(path);
 }
-// Args: grid cells across a patch (the default 24), number of patches.
+// Args: grid cells across a patch (default 16), number of patches. The first scene a process
+// renders also pays for first-touch page faults (about 2-4x slower here); warm up past it.
 BENCHMARK(BM_PatchSceneWritePng)
-    ->Args({24, 100})
-    ->Args({8, 100})
-    ->Args({12, 100})
     ->Args({16, 100})
-    ->Args({24, 10})
+    ->Args({8, 100})
+    ->Args({24, 100})
+    ->Args({16, 10})
+    ->MinWarmUpTime(1.0)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -159,7 +161,10 @@ void BM_PatchSceneCloudOnlyWritePng(benchmark::State& state) {
   for (auto _ : state) WritePatchScene(path, spec);
   std::filesystem::remove(path);
 }
-BENCHMARK(BM_PatchSceneCloudOnlyWritePng)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PatchSceneCloudOnlyWritePng)
+    ->MinWarmUpTime(1.0)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // PCL's equivalent of the cloud-only picture: a PCLVisualizer (no interactor) rendering the same
 // grey points off-screen at the same size and camera, grabbed and written by VTK's PNG writer.
@@ -205,7 +210,10 @@ void BM_PclVisualizerCloudWritePng(benchmark::State& state) {
   }
   std::filesystem::remove(path);
 }
-BENCHMARK(BM_PclVisualizerCloudWritePng)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PclVisualizerCloudWritePng)
+    ->MinWarmUpTime(1.0)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace trailpatch

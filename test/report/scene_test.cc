@@ -136,6 +136,28 @@ TEST(PatchScene, UnknownStatusIsGreyAndGreyCloudHasNoColour) {
   EXPECT_GT(n.at(Hue::kNone), 0u);
 }
 
+// Share of red pixels between the leftmost and rightmost red pixel of each row. A convex patch
+// (ellipse, circle) drawn solid gives ~1; cloud points poking through the surface (no offset
+// toward the camera) leave grey holes inside the spans. Also returns the red pixel count.
+double RedRowSpanShare(const RgbImage& img, size_t* red_pixels = nullptr) {
+  size_t red = 0, span = 0;
+  for (int v = 0; v < img.height; ++v) {
+    int a = -1, b = -1;
+    size_t n = 0;
+    for (int u = 0; u < img.width; ++u)
+      if (Classify(img(u, v)) == Hue::kRed) {
+        if (a < 0) a = u;
+        b = u;
+        ++n;
+      }
+    if (a < 0) continue;
+    red += n;
+    span += size_t(b - a + 1);
+  }
+  if (red_pixels) *red_pixels = red;
+  return span ? double(red) / double(span) : 0.0;
+}
+
 TEST(PatchScene, PictureIsNotBlankAndPatchesAreSolid) {
   PatchSceneSpec spec = BaseSpec();
   spec.patches.push_back({PatchOnPlane(330, 300, BoundaryType::kEllipse, {2.0, 3.0}, {0.12, 0.08}), "valid"});
@@ -143,24 +165,22 @@ TEST(PatchScene, PictureIsNotBlankAndPatchesAreSolid) {
   const RgbImage img = RenderPatchScene(spec, &info);
   EXPECT_EQ(info.points, size_t(620) * 480);  // All but the NaN band.
   size_t not_background = 0;
-  int x0 = img.width, x1 = -1, y0 = img.height, y1 = -1;
-  for (int v = 0; v < img.height; ++v)
-    for (int u = 0; u < img.width; ++u) {
-      not_background += !(img(u, v) == kSceneBackground);
-      if (Classify(img(u, v)) == Hue::kRed) {
-        x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
-      }
-    }
-  EXPECT_GT(double(not_background) / img.data.size(), 0.3);
-  ASSERT_GT(x1, x0);
-  // An ellipse fills pi/4 of its bounding box: cloud points poking through the surface (no
-  // offset toward the camera) would leave grey holes and bring the red share well below that.
+  for (const Rgb8& p : img.data) not_background += !(p == kSceneBackground);
+  EXPECT_GT(double(not_background) / img.data.size(), 0.4);
   size_t red = 0;
-  for (int v = y0; v <= y1; ++v)
-    for (int u = x0; u <= x1; ++u) red += Classify(img(u, v)) == Hue::kRed;
-  const double share = double(red) / (double(x1 - x0 + 1) * (y1 - y0 + 1));
-  EXPECT_GT(share, 0.65) << "red share of the patch's bounding box";
-  EXPECT_LT(share, 0.9);
+  EXPECT_GT(RedRowSpanShare(img, &red), 0.98) << "grey holes in the patch";
+  EXPECT_GT(red, 2000u);
+  // Also from oblique views, where a point sprite spans a larger depth range.
+  for (const auto& [azimuth, elevation] : {std::pair{35.0, 10.0}, std::pair{-40.0, -20.0}}) {
+    PatchSceneSpec oblique = spec;
+    oblique.azimuth_deg = azimuth;
+    oblique.elevation_deg = elevation;
+    const RgbImage side = RenderPatchScene(oblique);
+    WriteFigurePng(ArtefactPath("scene_oblique_" + std::to_string(int(azimuth)) + ".png"), side);
+    size_t side_red = 0;
+    EXPECT_GT(RedRowSpanShare(side, &side_red), 0.98) << "azimuth " << azimuth << " elevation " << elevation;
+    EXPECT_GT(side_red, 500u);
+  }
   // Rendering is repeatable: same spec, same pixels.
   const RgbImage again = RenderPatchScene(spec);
   EXPECT_TRUE(again.data == img.data);

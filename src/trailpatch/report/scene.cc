@@ -95,18 +95,30 @@ float PercentileOf(std::vector<float> v, double p) {
 
 // The patch surface over a grid covering its boundary (polar for ellipses and circles, so the
 // rim is smooth; rectangular for rectangles), as triangles with analytic normals (Eq. 1's
-// gradient), moved `offset_m` toward `eye`. Appends to the given arrays.
+// gradient). Appends to the given arrays.
+//
+// Every vertex is moved toward the eye along its own viewing ray, which leaves its place in the
+// picture unchanged and only wins the depth test against the cloud points the patch was fitted
+// to: by offset_m plus 4 picture pixels' worth of depth at that distance, because a point sprite
+// of a surface seen at a grazing angle covers a depth range of several pixel footprints.
 void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double offset_m,
-                     const Eigen::Vector3d& eye, vtkPoints* points, vtkFloatArray* normals,
+                     double pixel_per_m, const Eigen::Vector3d& eye, vtkPoints* points, vtkFloatArray* normals,
                      vtkUnsignedCharArray* colours, vtkCellArray* triangles, vtkPoints* rim_points,
                      vtkUnsignedCharArray* rim_colours, vtkCellArray* rims) {
   const Eigen::Matrix3d R = patch.Rotation();
   const double kx = patch.k.x(), ky = patch.k.y();
   const vtkIdType base = points->GetNumberOfPoints();
+  auto toward_eye = [&](const Eigen::Vector3d& p, double scale) -> Eigen::Vector3d {
+    const Eigen::Vector3d ray = eye - p;
+    const double dist = ray.norm();
+    if (dist <= 1e-9) return Eigen::Vector3d::Zero();
+    const double shift = std::min(scale * (offset_m + 4.0 * pixel_per_m * dist), 0.5 * dist);
+    return shift / dist * ray;
+  };
   auto add = [&](const Eigen::Vector2d& u) {
     const Eigen::Vector3d local(u.x(), u.y(), 0.5 * (kx * u.x() * u.x() + ky * u.y() * u.y()));
     Eigen::Vector3d p = R * local + patch.c;
-    p += offset_m * (eye - p).normalized();
+    p += toward_eye(p, 1.0);
     const Eigen::Vector3d n = R * Eigen::Vector3d(-kx * u.x(), -ky * u.y(), 1.0).normalized();
     points->InsertNextPoint(p.x(), p.y(), p.z());
     const float nf[3] = {float(n.x()), float(n.y()), float(n.z())};
@@ -164,7 +176,7 @@ void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double of
   for (const Eigen::Vector2d& u : rim) {
     const Eigen::Vector3d local(u.x(), u.y(), 0.5 * (kx * u.x() * u.x() + ky * u.y() * u.y()));
     Eigen::Vector3d p = R * local + patch.c;
-    p += 1.5 * offset_m * (eye - p).normalized();
+    p += toward_eye(p, 1.5);
     rim_points->InsertNextPoint(p.x(), p.y(), p.z());
     rim_colours->InsertNextTypedTuple(dark);
   }
@@ -348,8 +360,8 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
   } else {
     focal = Eigen::Vector3d(0, 0, 1);
   }
-  const Eigen::Vector3d eye = -spec.pullback_m * Eigen::Vector3d::UnitZ() + spec.raise_m * up;
-  if ((focal - eye).norm() < 1e-6 || (focal - eye).normalized().cross(up).norm() < 1e-3)
+  const Eigen::Vector3d eye0 = -spec.pullback_m * Eigen::Vector3d::UnitZ() + spec.raise_m * up;
+  if ((focal - eye0).norm() < 1e-6 || (focal - eye0).normalized().cross(up).norm() < 1e-3)
     ThrowError("", 0, "patch scene", "up_in_cam: parallel to the viewing direction");
 
   // A display first: VTK's GLX window would abort the process without one.
@@ -365,6 +377,30 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
   renderer->SetBackground(kSceneBackground.r / 255.0, kSceneBackground.g / 255.0,
                           kSceneBackground.b / 255.0);
   renderer->AddObserver(vtkCommand::ErrorEvent, on_error);
+
+  // Camera first: the patch surfaces are moved toward its final position.
+  vtkCamera* camera = renderer->GetActiveCamera();
+  camera->SetPosition(eye0.x(), eye0.y(), eye0.z());
+  camera->SetFocalPoint(focal.x(), focal.y(), focal.z());
+  camera->SetViewUp(up.x(), up.y(), up.z());
+  camera->Azimuth(spec.azimuth_deg);
+  camera->Elevation(spec.elevation_deg);
+  camera->OrthogonalizeViewUp();
+  info.view_angle_deg = spec.view_angle_deg > 0 ? spec.view_angle_deg : FitViewAngleDeg(*camera, pts, spec);
+  camera->SetViewAngle(info.view_angle_deg);
+  // The default light kit's headlight keeps the patches' shading independent of the pose.
+  renderer->SetAutomaticLightCreation(true);
+  renderer->SetTwoSidedLighting(true);
+  {
+    double p[3];
+    camera->GetPosition(p);
+    info.camera_position = Eigen::Vector3d(p[0], p[1], p[2]);
+  }
+  info.focal_point = focal;
+  const Eigen::Vector3d eye = info.camera_position;
+  // Size of one picture pixel at unit distance [m/m]: the patch offset grows with it (below).
+  const double pixel_per_m =
+      2.0 * std::tan(info.view_angle_deg * kPi / 360.0) / double(spec.height_px);
 
   // Cloud actor: unlit points in their own colours.
   vtkNew<vtkPoints> cloud_points;
@@ -416,7 +452,7 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
     else if (sp.status == kSceneStatusResidual) ++info.rejected_residual;
     else if (sp.status == kSceneStatusCoverage) ++info.rejected_coverage;
     else ++info.other;
-    AppendPatchMesh(sp.patch, colour, spec.patch_grid, spec.patch_offset_m, eye, mesh_points,
+    AppendPatchMesh(sp.patch, colour, spec.patch_grid, spec.patch_offset_m, pixel_per_m, eye, mesh_points,
                     mesh_normals, mesh_colours, mesh_tris, rim_points, rim_colours, rim_lines);
   }
   info.patches = spec.patches.size();
@@ -456,25 +492,7 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
     renderer->AddActor(rim_actor);
   }
 
-  vtkCamera* camera = renderer->GetActiveCamera();
-  camera->SetPosition(eye.x(), eye.y(), eye.z());
-  camera->SetFocalPoint(focal.x(), focal.y(), focal.z());
-  camera->SetViewUp(up.x(), up.y(), up.z());
-  camera->Azimuth(spec.azimuth_deg);
-  camera->Elevation(spec.elevation_deg);
-  camera->OrthogonalizeViewUp();
-  info.view_angle_deg = spec.view_angle_deg > 0 ? spec.view_angle_deg : FitViewAngleDeg(*camera, pts, spec);
-  camera->SetViewAngle(info.view_angle_deg);
   renderer->ResetCameraClippingRange();
-  // A headlight-like light from the camera keeps the patches' shading independent of the pose.
-  renderer->SetAutomaticLightCreation(true);
-  renderer->SetTwoSidedLighting(true);
-  {
-    double p[3];
-    camera->GetPosition(p);
-    info.camera_position = Eigen::Vector3d(p[0], p[1], p[2]);
-  }
-  info.focal_point = focal;
 
   vtkNew<vtkRenderWindow> window;
   window->AddObserver(vtkCommand::ErrorEvent, on_error);

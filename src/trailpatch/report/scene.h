@@ -64,8 +64,9 @@ struct PatchSceneSpec {
   double view_angle_deg = 0.0;
   int point_size_px = 2;             // [px] Of every cloud point, 1..10.
   int stride = 1;                    // Draw every stride-th pixel in u and v, 1..16.
-  // Patch surfaces are drawn this far toward the render camera from their true place, and with a
-  // polygon offset, so the cloud points they were fitted to do not poke through them.
+  // Patch surfaces are moved toward the render camera along each vertex's viewing ray (so their
+  // outline in the picture does not change) by this plus 4 pixel footprints at their distance,
+  // and drawn with a polygon offset, so the cloud points they were fitted to do not poke through.
   double patch_offset_m = 0.002;     // [m] 0..0.05.
   int patch_grid = 16;               // Grid cells across a patch's boundary, 4..200.
   bool legend = true;                // Status colours with counts, bottom-left.
