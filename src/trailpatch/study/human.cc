@@ -1,6 +1,7 @@
 #include "trailpatch/study/human.h"
 
 #include <filesystem>
+#include <limits>
 #include <map>
 
 #include "trailpatch/pipeline/pipeline.h"
@@ -50,7 +51,18 @@ Json RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string
       for (size_t i : steps) failure[i] = "frame has no gravity: " + fr.frame.gravity_note;
       return;
     }
-    const PreparedFrame prepared = PrepareFrame(fr.frame, fo);
+    // PrepareFrame's work into per-thread buffers reused frame after frame (as pipeline.cc's
+    // ProcessFrame does): fresh multi-megabyte images cost more in page faults and zeroing than
+    // the fits. Every field is rebuilt for each frame, so results do not depend on what ran before.
+    thread_local PreparedFrame prepared;
+    prepared.frame_index = fr.frame.index;
+    prepared.intrinsics = fr.frame.intrinsics;
+    prepared.has_gravity = fr.frame.gravity_in_cam.allFinite();
+    prepared.gravity_in_cam = prepared.has_gravity
+                                  ? Eigen::Vector3d(fr.frame.gravity_in_cam.normalized())
+                                  : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    Preprocess(fr.frame.depth_m, fr.frame.intrinsics, fo.preprocess, &prepared.pre);
+    prepared.down_moments.Build(prepared.pre.down_cloud);
     for (size_t i : steps) {
       const Footstep& s = ann.footsteps[i];
       const FootstepPatch fp = FitFootstepPatch(prepared, s.pixel, static_cast<uint64_t>(s.id), fo);

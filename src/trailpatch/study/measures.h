@@ -72,7 +72,11 @@ struct Comparison {
 };
 // `seed` drives the bootstrap. Verdict: "indistinguishable" when KS p >= alpha; "different but
 // close" when the effect size < close_effect; "different" otherwise.
+constexpr double kVerdictAlpha = 0.05;        // KS significance level.
+constexpr double kVerdictCloseEffect = 0.25;  // [pooled std] "close" below this Wasserstein.
+constexpr size_t kBootstrapResamples = 2000;  // Of each median CI.
 Comparison Compare(const std::vector<double>& a, const std::vector<double>& b, uint64_t seed,
-                   double alpha = 0.05, double close_effect = 0.25, size_t resamples = 2000);
+                   double alpha = kVerdictAlpha, double close_effect = kVerdictCloseEffect,
+                   size_t resamples = kBootstrapResamples);
 
 }  // namespace trailpatch

@@ -86,11 +86,29 @@ Json RenderScene(const ReportInput& a, const std::string& out_dir, const ReportO
 
 }  // namespace
 
-bool ReportOptions::Check(std::string* why) const { return true; }
+const char* SceneModeName(SceneMode m) {
+  switch (m) {
+    case SceneMode::kAuto: return "auto";
+    case SceneMode::kOn: return "on";
+    case SceneMode::kOff: return "off";
+  }
+  return "";
+}
+
+bool ReportOptions::Check(std::string* why) const {
+  if (scene_frame < -1) {
+    if (why) *why = "scene_frame: expected -1 (the frame with most valid patches) or a frame index, got " +
+                    std::to_string(scene_frame);
+    return false;
+  }
+  return true;
+}
 
 Json WriteReport(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic,
                  const std::string& out_dir, const ReportOptions& o) {
   if (human.empty() || automatic.empty()) throw Error("report: needs at least one human and one auto file");
+  std::string why;
+  if (!o.Check(&why)) throw Error("report options: " + why);
   MakeDirectories(out_dir);
   MeasureSamples man, aut;
   DropCounts drops;
@@ -144,12 +162,13 @@ Json WriteReport(const std::vector<ReportInput>& human, const std::vector<Report
   grid.title = "Human-selected (man) vs automatically fit (auto) patches";
   WriteHistogramGrid(out_dir + "/fig6.png", specs, grid);
 
+  // kOn without a display fails in RenderPatchScene with the reason: asked for, never skipped.
   Json scene = {{"rendered", false}};
-  const bool display = std::getenv("DISPLAY") != nullptr;
+  std::string no_display;
   if (o.scene == SceneMode::kOff) {
     scene["why"] = "disabled (--scene off)";
-  } else if (o.scene == SceneMode::kAuto && !display) {
-    scene["why"] = "no display: run under xvfb-run for the 3D picture";
+  } else if (o.scene == SceneMode::kAuto && !SceneRenderingAvailable(&no_display)) {
+    scene["why"] = no_display;
   } else {
     scene = RenderScene(automatic.front(), out_dir, o);
   }
@@ -157,6 +176,14 @@ Json WriteReport(const std::vector<ReportInput>& human, const std::vector<Report
   Json report = {{"tool", "trailpatch report"},
                  {"version", o.version},
                  {"seed", o.seed},
+                 {"options",
+                  {{"seed", o.seed},
+                   {"scene", SceneModeName(o.scene)},
+                   {"scene_frame", o.scene_frame},
+                   {"verdict",
+                    {{"ks_alpha", kVerdictAlpha},
+                     {"close_effect_size", kVerdictCloseEffect},
+                     {"bootstrap_resamples", kBootstrapResamples}}}}},
                  {"inputs", inputs},
                  {"table1", "table1.json"},
                  {"dropped", table["dropped"]},

@@ -6,12 +6,14 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
 enum class SceneMode { kAuto, kOn, kOff };  // kAuto: render when a display is available.
+const char* SceneModeName(SceneMode m);  // "auto", "on", "off"
 
 struct ReportOptions {
   uint64_t seed = 1;             // Bootstrap seed.
