@@ -1,3 +1,18 @@
 trailpatch_add_test(study_test
   SRCS measures_test.cc
   DEPS trailpatch_study)
+
+# End to end on datasets/synth_ci.json through the CLI. The report's scene renders with VTK's
+# X11/GLX backend, so like report_scene_test the whole binary runs as one ctest entry inside
+# `xvfb-run -a` (a free server number; 24-bit screen). It fails, never skips, without a display.
+add_executable(study_experiment_test experiment_test.cc)
+target_link_libraries(study_experiment_test PRIVATE trailpatch_sensor trailpatch_util trailpatch_test_main)
+trailpatch_set_warnings(study_experiment_test)
+set_target_properties(study_experiment_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/test)
+add_dependencies(study_experiment_test trailpatch)
+add_test(NAME study_experiment_test
+  COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:study_experiment_test>
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(study_experiment_test PROPERTIES
+  ENVIRONMENT "TRAILPATCH_BIN=${PROJECT_BINARY_DIR}/bin"
+  TIMEOUT 600)
