@@ -182,9 +182,10 @@ TEST_F(Experiment, EveryValidAutoValueLiesWithinTheThresholds) {
   EXPECT_GT(valid, 100u);
 }
 
-// The same config and seed give the same bytes: a second run in the same place (reusing the
-// generated recording) is compared file by file, except the auto timings, which are wall times
-// by design. The generated recording itself is not compared (it is reused, not regenerated).
+// The same config and seed give the same bytes, whatever the thread count: a second run in the
+// same place on one thread (the config says 2), reusing the generated recording, is compared file
+// by file, except the auto timings, which are wall times by design. The generated recording
+// itself is not compared (it is reused, not regenerated).
 TEST_F(Experiment, IsByteIdenticalForASeed) {
   const std::string first = test::ScratchDir("experiment_ci_first");
   std::vector<std::string> files;
@@ -196,7 +197,10 @@ TEST_F(Experiment, IsByteIdenticalForASeed) {
     fs::remove(*out_ + "/" + f);
   }
   std::string log;
-  ASSERT_EQ(test::RunCommand(test::CliPath() + " experiment " + kConfig + " --out " + *out_, &log), 0)
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " experiment " + kConfig + " --out " + *out_ +
+                                 " --threads 1",
+                             &log),
+            0)
       << log;
   EXPECT_EQ(log.find("generating"), std::string::npos) << "the recording was not reused: " << log;
   std::vector<std::string> again;
