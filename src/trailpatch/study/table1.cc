@@ -1,9 +1,12 @@
 #include "trailpatch/study/table1.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include "trailpatch/util/parallel.h"
 
 namespace trailpatch {
 namespace {
@@ -30,12 +33,19 @@ Histogram MeasureHistogram(Measure m, const std::vector<double>& v) {
 Json BuildTable1(const MeasureSamples& man, const MeasureSamples& automatic,
                  const DropCounts& drops, uint64_t seed) {
   Json rows = {{"man", Json::object()}, {"auto", Json::object()}}, tests = Json::object();
-  uint64_t s = seed;
-  for (Measure m : kMeasures) {
+  // The bootstraps dominate (2 x 2000 resamples per measure, O(n) each): measures in parallel,
+  // each with its own seed (seed + 17 (i + 1)), so the result does not depend on the threads.
+  std::array<Comparison, kMeasures.size()> comparisons;
+  ParallelFor(kMeasures.size(), 0, [&](size_t i) {
+    const Measure m = kMeasures[i];
+    comparisons[i] = Compare(man[m], automatic[m], seed + 17 * (i + 1));
+  });
+  for (size_t i = 0; i < kMeasures.size(); ++i) {
+    const Measure m = kMeasures[i];
     rows["man"][MeasureKey(m)] = Summarize(man[m], std::string("man ") + MeasureKey(m)).ToJson();
     rows["auto"][MeasureKey(m)] =
         Summarize(automatic[m], std::string("auto ") + MeasureKey(m)).ToJson();
-    tests[MeasureKey(m)] = Compare(man[m], automatic[m], s += 17).ToJson();
+    tests[MeasureKey(m)] = comparisons[i].ToJson();
   }
   return Json{{"rows", rows},
               {"dropped_fraction", drops.dropped_fraction()},
