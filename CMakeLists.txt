@@ -18,9 +18,6 @@ set_property(GLOBAL PROPERTY GLOBAL_DEPENDS_NO_CYCLES ON)
 option(TRAILPATCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TRAILPATCH_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(TRAILPATCH_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
-# Modules whose issues are still open (patch fit, pipeline, annotation, report, study): built
-# and tested only when ON, so main stays green while they are finished.
-option(TRAILPATCH_WIP "Build the modules of the open issues 3-6 (in progress)" OFF)
 option(TRAILPATCH_NATIVE "Tune for the build machine (-march=native)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)

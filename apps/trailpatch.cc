@@ -27,12 +27,10 @@ const Command kCommands[] = {
     {"import-csv", trailpatch::RunImportCsv, "CSV frame,u,v[,foot,subject,trail,pass] -> annotation file"},
     {"export-csv", trailpatch::RunExportCsv, "annotation file -> CSV"},
     {"validate-annotations", trailpatch::RunValidateAnnotations, "check an annotation file against its recording"},
-#ifdef TRAILPATCH_WIP  // Open issue 6 (cmake -DTRAILPATCH_WIP=ON).
     {"human", trailpatch::RunHumanCommand, "fit the patches at annotated footsteps (human-selected patches)"},
     {"thresholds", trailpatch::RunThresholds, "statistics of human patches and the 3-sigma thresholds"},
     {"report", trailpatch::RunReport, "Table I, Fig. 6, tests and index.html: human vs auto"},
     {"experiment", trailpatch::RunExperimentCommand, "recordings + annotations -> human, thresholds, auto, report"},
-#endif
 };
 
 void PrintUsage(FILE* out) {

@@ -21,7 +21,7 @@ if [[ -z "${DISPLAY:-}" ]]; then
   command -v xvfb-run >/dev/null || { echo "experiment_benchmark: no DISPLAY and no xvfb-run (apt-get install xvfb xauth)" >&2; exit 1; }
   exec xvfb-run -a -s "-screen 0 1280x1024x24" "$0" "$@"
 fi
-[[ -x "$CLI" ]] || { echo "experiment_benchmark: $CLI not found (build with -DTRAILPATCH_WIP=ON)" >&2; exit 1; }
+[[ -x "$CLI" ]] || { echo "experiment_benchmark: $CLI not found (run scripts/build)" >&2; exit 1; }
 
 # Generation (untimed): the first experiment run writes OUT/data/table1 and is discarded.
 if ! "$CLI" experiment "$CONFIG" --out "$OUT" --threads "$THREADS" >"$OUT.warmup.log" 2>&1; then
