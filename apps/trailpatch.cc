@@ -31,6 +31,7 @@ const Command kCommands[] = {
     {"thresholds", trailpatch::RunThresholds, "statistics of human patches and the 3-sigma thresholds"},
     {"report", trailpatch::RunReport, "Table I, Fig. 6, tests and index.html: human vs auto"},
     {"experiment", trailpatch::RunExperimentCommand, "recordings + annotations -> human, thresholds, auto, report"},
+    {"check", trailpatch::RunCheck, "Table-I statistics against a committed baseline (CI); --bless rewrites it"},
 };
 
 void PrintUsage(FILE* out) {

@@ -16,3 +16,9 @@ add_test(NAME study_experiment_test
 set_tests_properties(study_experiment_test PROPERTIES
   ENVIRONMENT "TRAILPATCH_BIN=${PROJECT_BINARY_DIR}/bin"
   TIMEOUT 600)
+
+# `trailpatch check` against reports/baseline (CLI; experiments with the scene off).
+trailpatch_add_test(study_check_test
+  SRCS check_test.cc
+  DEPS trailpatch_util)
+add_dependencies(study_check_test trailpatch)
