@@ -7,3 +7,4 @@ trailpatch_add_benchmark(bench_pipeline
   DEPS trailpatch_pipeline trailpatch_synth)
 target_include_directories(bench_pipeline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(bench_pipeline PRIVATE ${PCL_LIBRARIES})
+target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/test)

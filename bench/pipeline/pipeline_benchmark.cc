@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "pcl_oracle.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/pipeline/pipeline.h"
 #include "trailpatch/saliency/neighbourhood.h"
@@ -99,14 +100,7 @@ BENCHMARK(BM_StagesII_III)->Unit(benchmark::kMillisecond)->UseRealTime();
 // stage III uses at the median seed depth (2 r f / Z and r f / Z): what stages II-III replace.
 void BM_PclIntegralImageNormals(benchmark::State& state) {
   const Data& d = TheData();
-  const OrganizedCloud& c = d.pre.down_cloud;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->width = c.width;
-  cloud->height = c.height;
-  cloud->is_dense = false;
-  cloud->points.resize(c.points.size());
-  for (size_t i = 0; i < c.points.size(); ++i)
-    cloud->points[i] = pcl::PointXYZ(c.points[i].x(), c.points[i].y(), c.points[i].z());
+  const auto cloud = test::ToPcl(d.pre.down_cloud);
   std::vector<float> z;
   for (const Seed& s : d.saliency.seeds) z.push_back(s.point.z());
   std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());

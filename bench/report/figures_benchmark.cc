@@ -9,6 +9,8 @@
 // Wall-clock times (UseRealTime): part of the rendering work happens in the X server.
 #include <benchmark/benchmark.h>
 
+#include "report/fig6_specs.h"
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/visualization/pcl_visualizer.h>
@@ -34,35 +36,9 @@ std::string TmpPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("trailpatch_bench_" + name)).string();
 }
 
-// Table I shapes: (mean, std) of man and auto per measure; angles are folded at 0.
 std::vector<HistogramFigureSpec> Fig6Specs() {
-  struct M {
-    const char* name;
-    const char* unit;
-    double man_mu, man_sd, auto_mu, auto_sd;
-    bool angle;
-  };
-  const M measures[4] = {{"DoN", "deg", 4.95, 3.45, 3.65, 2.85, true},
-                         {"DoNG", "deg", 12.34, 7.54, 13.40, 8.08, true},
-                         {"kmin", "1/m", -1.91, 3.89, -1.14, 1.75, false},
-                         {"kmax", "1/m", 4.62, 5.02, 1.32, 1.76, false}};
   Rng rng(20140531, 6);
-  std::vector<HistogramFigureSpec> specs;
-  for (const M& m : measures) {
-    HistogramFigureSpec s;
-    s.title = m.name;
-    s.unit = m.unit;
-    for (int i = 0; i < 867; ++i) {
-      const double v = rng.Normal(m.man_mu, m.man_sd);
-      s.man.push_back(m.angle ? std::abs(v) : v);
-    }
-    for (int i = 0; i < 82052; ++i) {
-      const double v = rng.Normal(m.auto_mu, m.auto_sd);
-      s.automatic.push_back(m.angle ? std::abs(v) : v);
-    }
-    specs.push_back(std::move(s));
-  }
-  return specs;
+  return test::PaperShapedFig6Specs(&rng);
 }
 
 void BM_HistogramRender(benchmark::State& state) {

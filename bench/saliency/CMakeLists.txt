@@ -6,3 +6,4 @@ trailpatch_add_benchmark(saliency_benchmark
   DEPS trailpatch_saliency)
 target_include_directories(saliency_benchmark SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(saliency_benchmark PRIVATE ${PCL_LIBRARIES})
+target_include_directories(saliency_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/test)

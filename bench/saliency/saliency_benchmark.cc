@@ -18,6 +18,7 @@
 #include <cmath>
 #include <vector>
 
+#include "pcl_oracle.h"
 #include "trailpatch/saliency/bilateral.h"
 #include "trailpatch/saliency/downsample.h"
 #include "trailpatch/saliency/neighbourhood.h"
@@ -85,16 +86,7 @@ const Scene& TheScene() {
   return scene;
 }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const OrganizedCloud& c) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr p(new pcl::PointCloud<pcl::PointXYZ>);
-  p->width = c.width;
-  p->height = c.height;
-  p->is_dense = false;
-  p->points.resize(c.points.size());
-  for (size_t i = 0; i < c.points.size(); ++i)
-    p->points[i] = pcl::PointXYZ(c.points[i].x(), c.points[i].y(), c.points[i].z());
-  return p;
-}
+using test::ToPcl;
 
 // The window PCL gets: our N window side at the fixation point's depth (2 r f / Z, odd).
 int PclWindowSide(const Scene& s, double scale) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "fig6_specs.h"
 #include "report_test_util.h"
 #include "test_util.h"
 #include "trailpatch/report/figures.h"
@@ -279,32 +280,7 @@ TEST(HistogramFigure, BadInputIsAClearError) {
 
 TEST(HistogramGrid, FourMeasuresInOneImageLikeFig6) {
   Rng rng(test::BaseSeed(), 60);
-  // Shapes from Table I (mean, std) for man and auto.
-  struct M {
-    const char* name;
-    const char* unit;
-    double man_mu, man_sd, auto_mu, auto_sd;
-    bool positive;
-  };
-  const M measures[4] = {{"DoN", "deg", 4.95, 3.45, 3.65, 2.85, true},
-                         {"DoNG", "deg", 12.34, 7.54, 13.40, 8.08, true},
-                         {"kmin", "1/m", -1.91, 3.89, -1.14, 1.75, false},
-                         {"kmax", "1/m", 4.62, 5.02, 1.32, 1.76, false}};
-  std::vector<HistogramFigureSpec> specs;
-  for (const M& m : measures) {
-    HistogramFigureSpec s;
-    s.title = m.name;
-    s.unit = m.unit;
-    for (int i = 0; i < 867; ++i) {
-      const double v = rng.Normal(m.man_mu, m.man_sd);
-      s.man.push_back(m.positive ? std::abs(v) : v);
-    }
-    for (int i = 0; i < 82052; ++i) {
-      const double v = rng.Normal(m.auto_mu, m.auto_sd);
-      s.automatic.push_back(m.positive ? std::abs(v) : v);
-    }
-    specs.push_back(s);
-  }
+  std::vector<HistogramFigureSpec> specs = test::PaperShapedFig6Specs(&rng);
   HistogramGridOptions options;
   options.title = "Fig. 6: human-selected (man) vs automatically fit (auto) patches";
   const std::string a = ArtefactPath("histogram_grid.png");

@@ -1,6 +1,8 @@
 // Synthetic depth images with known geometry for the saliency tests, and PCL conversions.
 #pragma once
 
+#include "pcl_oracle.h"  // test::ToPcl
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -107,17 +109,6 @@ inline Eigen::Vector3d ParaboloidNormal(const Eigen::Vector3d& p, double kx, dou
 inline void AddNoise(DepthImage* d, double sigma_m, Rng* rng) {
   for (float& z : d->data)
     if (std::isfinite(z)) z = static_cast<float>(z + rng->Normal(0.0, sigma_m));
-}
-
-inline pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const OrganizedCloud& c) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr p(new pcl::PointCloud<pcl::PointXYZ>);
-  p->width = c.width;
-  p->height = c.height;
-  p->is_dense = false;
-  p->points.resize(c.points.size());
-  for (size_t i = 0; i < c.points.size(); ++i)
-    p->points[i] = pcl::PointXYZ(c.points[i].x(), c.points[i].y(), c.points[i].z());
-  return p;
 }
 
 // The z channel of an organized PCL cloud as a depth image (NaN stays NaN).
