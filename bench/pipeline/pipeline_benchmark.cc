@@ -80,16 +80,20 @@ void BM_StageI(benchmark::State& state) {
   const Data& d = TheData();
   PreprocessedFrame pre;
   for (auto _ : state) {
-    Preprocess(d.frame.depth_m, d.frame.intrinsics, d.options.preprocess, &pre);
+    Preprocess(d.frame.depth_m, d.frame.intrinsics, d.options.preprocess, &pre,
+               /*full_cloud=*/false);  // As ProcessFrame: C is read from the depth.
     benchmark::DoNotOptimize(pre.down_cloud.points.data());
   }
 }
 BENCHMARK(BM_StageI)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// As ProcessFrame runs them: the integral images rebuilt in a buffer reused frame after frame.
 void BM_StagesII_III(benchmark::State& state) {
   const Data& d = TheData();
+  IntegralMoments moments;
   for (auto _ : state) {
-    SaliencyResult s = ComputeSaliency(d.pre.down_cloud, d.pre.down_intrinsics,
+    moments.Build(d.pre.down_cloud);
+    SaliencyResult s = ComputeSaliency(d.pre.down_cloud, d.pre.down_intrinsics, moments,
                                        d.frame.gravity_in_cam, d.options.saliency);
     benchmark::DoNotOptimize(s.kept.data());
   }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "scenes.h"
 #include "test_util.h"
@@ -138,6 +139,16 @@ TEST(Preprocess, ProducesCAndDWithTheirIntrinsics) {
     if (!std::isnan(down.data[i])) {
       EXPECT_EQ(f.down_cloud.points[i].z(), down.data[i]);
     }
+  // Without C (the pipeline's call, into a reused frame that held one): the rest is the same.
+  PreprocessedFrame g = f;
+  Preprocess(in, k, PreprocessOptions{}, &g, /*full_cloud=*/false);
+  EXPECT_TRUE(g.cloud.empty());
+  EXPECT_EQ(g.depth_m.data.size(), f.depth_m.data.size());
+  EXPECT_EQ(0, std::memcmp(g.depth_m.data.data(), f.depth_m.data.data(),
+                           f.depth_m.data.size() * sizeof(float)));
+  ASSERT_EQ(g.down_cloud.points.size(), f.down_cloud.points.size());
+  EXPECT_EQ(0, std::memcmp(g.down_cloud.points.data(), f.down_cloud.points.data(),
+                           f.down_cloud.points.size() * sizeof(Eigen::Vector3f)));
   // Wrong size for the intrinsics: an error naming the field.
   try {
     Preprocess(DepthImage(320, 240, 1.0f), k);

@@ -204,6 +204,49 @@ TEST(Neighbourhood, DeterministicPerStreamAndThreadCountIndependent) {
             FindNeighbourhood(cloud, kFull, centres[0], 0, other_seed).pixels);
 }
 
+// The pipeline reads C from the filtered depth image instead of a back-projected cloud: the same
+// points, pixels and draw order bit for bit, on noisy terrain with holes and steps and on an
+// island too small for the random draws (enumerated, then a random subset of the rest).
+TEST(Neighbourhood, TheDepthImageOverloadIsTheCloudSearchBitForBit) {
+  Rng rng(test::BaseSeed(), 43);
+  DepthImage d = test::PlaneDepth(kFull, Eigen::Vector3d(0, -0.7, -0.7).normalized(), -1.0, 5.0);
+  test::AddNoise(&d, 0.003, &rng);
+  for (int v = 100; v < 300; ++v)
+    for (int u = 200; u < 330; ++u) d(u, v) -= 0.12f;  // A 12 cm step.
+  for (int i = 0; i < 20000; ++i)
+    d(static_cast<int>(rng.Below(640)), static_cast<int>(rng.Below(480))) = kInvalidDepth;
+  // An island of 12x12 valid pixels 0.5 m away, in a hole: its r ball's window is ~220 px wide.
+  for (int v = 400; v < 470; ++v)
+    for (int u = 500; u < 630; ++u) d(u, v) = kInvalidDepth;
+  for (int v = 430; v < 442; ++v)
+    for (int u = 560; u < 572; ++u) d(u, v) = 0.5f;
+  const OrganizedCloud cloud = BackProject(d, kFull);
+  std::vector<Eigen::Vector3f> centres = {cloud.at(565, 435)};
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Vector3f c =
+        cloud.at(static_cast<int>(rng.Below(640)), static_cast<int>(rng.Below(480)));
+    if (std::isfinite(c.z())) centres.push_back(c);
+  }
+  const NeighbourhoodOptions o;
+  int enumerated = 0;
+  for (size_t i = 0; i < centres.size(); ++i) {
+    const Neighbourhood a = FindNeighbourhood(cloud, kFull, centres[i], i, o);
+    const Neighbourhood b = FindNeighbourhood(d, kFull, centres[i], i, o);
+    ASSERT_EQ(a.pixels, b.pixels) << "centre " << i;
+    ASSERT_EQ(a.points, b.points) << "centre " << i;
+    EXPECT_EQ(a.start, b.start);
+    EXPECT_EQ(a.enumerated, b.enumerated);
+    enumerated += a.enumerated;
+    ExpectWellFormed(b, cloud, centres[i], o);
+  }
+  const Neighbourhood island = FindNeighbourhood(d, kFull, centres[0], 0, o);
+  EXPECT_TRUE(island.enumerated);
+  EXPECT_EQ(island.points.size(), 50u);  // 144 reachable: a random 50 of them.
+  EXPECT_GE(enumerated, 1);
+  DepthImage wrong(320, 240, 1.0f);
+  EXPECT_THROW(FindNeighbourhood(wrong, kFull, centres[1], 0, o), Error);
+}
+
 TEST(Neighbourhood, PointsAreSpreadUniformlyOverTheBall) {
   const OrganizedCloud cloud = BackProject(DepthImage(640, 480, 1.5f), kFull);
   const Eigen::Vector3f c = cloud.at(320, 240);

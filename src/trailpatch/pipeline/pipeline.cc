@@ -81,7 +81,8 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   thread_local IntegralMoments moments;
 
   // Stage I (steps 2-4).
-  Preprocess(frame.depth_m, frame.intrinsics, options.preprocess, &pre);
+  // C itself is not built: the neighbourhood search reads its points from the filtered depth.
+  Preprocess(frame.depth_m, frame.intrinsics, options.preprocess, &pre, /*full_cloud=*/false);
   const auto t1 = Clock::now();
 
   // Stages II-III (steps 5-9).
@@ -113,7 +114,7 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   r.patches.reserve(chosen.size());
   for (size_t k = 0; k < chosen.size(); ++k) {
     const Seed& s = sal.seeds[chosen[k]];
-    const Neighbourhood nb = FindNeighbourhood(pre.cloud, pre.intrinsics, s.point,
+    const Neighbourhood nb = FindNeighbourhood(pre.depth_m, pre.intrinsics, s.point,
                                                Stream(frame.index, 2, chosen[k]), nopt);
     if (nb.points.empty()) {
       ++r.no_neighbourhood;

@@ -42,12 +42,52 @@ const uint8_t* PredecessorTable() {
   return table.data();
 }
 
+// C's points, read from the cloud itself.
+class CloudSource {
+ public:
+  explicit CloudSource(const OrganizedCloud& cloud) : cloud_(cloud) {}
+  int width() const { return cloud_.width; }
+  int height() const { return cloud_.height; }
+  const Eigen::Vector3f& at(int u, int v) const { return cloud_.at(u, v); }
+  void Prefetch(int u, int v) const { __builtin_prefetch(&cloud_.at(u, v)); }
+
+ private:
+  const OrganizedCloud& cloud_;
+};
+
+// C's points back-projected from its depth image when read, with BackProject's arithmetic (so
+// bit-identical to reading BackProject's cloud): the search touches a few hundred pixels, and the
+// depth image is a third of the cloud's bytes.
+class DepthSource {
+ public:
+  DepthSource(const DepthImage& depth, const Intrinsics& k)
+      : depth_(depth),
+        ifx_(static_cast<float>(1.0 / k.fx)),
+        ify_(static_cast<float>(1.0 / k.fy)),
+        cx_(static_cast<float>(k.cx)),
+        cy_(static_cast<float>(k.cy)) {}
+  int width() const { return depth_.width; }
+  int height() const { return depth_.height; }
+  Eigen::Vector3f at(int u, int v) const {
+    const float z = depth_(u, v);
+    if (std::isnan(z)) return Eigen::Vector3f::Constant(kInvalidDepth);
+    const float yv = (static_cast<float>(v) - cy_) * ify_;
+    return Eigen::Vector3f((static_cast<float>(u) - cx_) * ifx_ * z, yv * z, z);
+  }
+  void Prefetch(int u, int v) const { __builtin_prefetch(&depth_(u, v)); }
+
+ private:
+  const DepthImage& depth_;
+  const float ifx_, ify_, cx_, cy_;
+};
+
 // One search: the window around the start pixel and the memo of which pixels are reachable.
+template <typename Source>
 class Search {
  public:
   enum State : uint8_t { kUnknown = 0, kReachable, kCut, kChosen };
 
-  Search(const OrganizedCloud& cloud, const Intrinsics& k, const Eigen::Vector3f& centre,
+  Search(const Source& cloud, const Intrinsics& k, const Eigen::Vector3f& centre,
          const Eigen::Vector2i& start, const Eigen::Vector2i& half, const NeighbourhoodOptions& o)
       : cloud_(cloud),
         centre_(centre),
@@ -59,9 +99,9 @@ class Search {
         max_gap_(o.max_gap_px),
         table_(PredecessorTable()) {
     u0_ = std::max(0, su_ - half.x());
-    u1_ = std::min(cloud.width - 1, su_ + half.x());
+    u1_ = std::min(cloud.width() - 1, su_ + half.x());
     v0_ = std::max(0, sv_ - half.y());
-    v1_ = std::min(cloud.height - 1, sv_ + half.y());
+    v1_ = std::min(cloud.height() - 1, sv_ + half.y());
     ww_ = u1_ - u0_ + 1;
     state_.assign(size_t(ww_) * (v1_ - v0_ + 1), kUnknown);
     state_[Index(su_, sv_)] = kReachable;
@@ -96,11 +136,11 @@ class Search {
       cv += code / 3 - 1;
     }
     // Walk back out, joining each valid pixel to the last reachable one (the anchor).
-    const Eigen::Vector3f* anchor = &cloud_.at(cu, cv);
+    Eigen::Vector3f anchor = cloud_.at(cu, cv);
     int au = cu, av = cv, gap = 0;
     for (int i = n - 1; i >= 0; --i) {
       const int pu = chain_[i].x(), pv = chain_[i].y();
-      const Eigen::Vector3f& p = cloud_.at(pu, pv);
+      const Eigen::Vector3f p = cloud_.at(pu, pv);
       if (!ValidPoint(p)) {
         if (++gap > max_gap_) return Cut(i);
         continue;
@@ -109,10 +149,10 @@ class Search {
       // more across a gap); min_edge_m is a floor.
       const float span =
           std::sqrt(static_cast<float>((pu - au) * (pu - au) + (pv - av) * (pv - av)));
-      const float limit = std::max(min_edge_, edge_per_z_ * std::max(p.z(), anchor->z()) * span);
-      if ((p - *anchor).squaredNorm() > limit * limit) return Cut(i);
+      const float limit = std::max(min_edge_, edge_per_z_ * std::max(p.z(), anchor.z()) * span);
+      if ((p - anchor).squaredNorm() > limit * limit) return Cut(i);
       state_[Index(pu, pv)] = kReachable;
-      anchor = &p;
+      anchor = p;
       au = pu;
       av = pv;
       gap = 0;
@@ -130,7 +170,7 @@ class Search {
     return false;
   }
 
-  const OrganizedCloud& cloud_;
+  const Source& cloud_;
   const Eigen::Vector3f centre_;
   const int su_, sv_;
   const float r2_, min_edge_, edge_per_z_;
@@ -141,23 +181,50 @@ class Search {
   std::vector<Eigen::Vector2i> chain_;
 };
 
-void CheckInputs(const OrganizedCloud& cloud, const Intrinsics& k, const NeighbourhoodOptions& o) {
+void CheckInputs(int width, int height, size_t size, const char* what, const Intrinsics& k,
+                 const NeighbourhoodOptions& o) {
   std::string why;
   if (!o.Check(&why)) ThrowError("", 0, "NeighbourhoodOptions", why);
   if (!k.Check(&why)) ThrowError("", 0, "intrinsics", why);
-  if (cloud.width != k.width || cloud.height != k.height ||
-      cloud.points.size() != size_t(cloud.width) * size_t(cloud.height))
-    ThrowError("", 0, "cloud",
-               "cloud is " + std::to_string(cloud.width) + "x" + std::to_string(cloud.height) +
+  if (width != k.width || height != k.height || size != size_t(width) * size_t(height))
+    ThrowError("", 0, what,
+               std::string(what) + " is " + std::to_string(width) + "x" + std::to_string(height) +
                    " but the intrinsics say " + std::to_string(k.width) + "x" +
                    std::to_string(k.height));
 }
 
-Neighbourhood Find(const OrganizedCloud& cloud, const Intrinsics& k, const Eigen::Vector3f& c,
+template <typename Source>
+Eigen::Vector2i StartPixelIn(const Source& cloud, const Intrinsics& k,
+                             const Eigen::Vector3f& centre, double radius_m) {
+  const Eigen::Vector2i none(-1, -1);
+  if (!(ValidPoint(centre) && centre.z() > 0)) return none;
+  double pu, pv;
+  if (!k.Project(centre.cast<double>(), &pu, &pv)) return none;
+  if (!(std::abs(pu) < 1e6 && std::abs(pv) < 1e6)) return none;
+  const int iu = static_cast<int>(std::lround(pu)), iv = static_cast<int>(std::lround(pv));
+  Eigen::Vector2i best = none;
+  float best_d2 = static_cast<float>(radius_m * radius_m);
+  for (int v = iv - 1; v <= iv + 1; ++v)
+    for (int u = iu - 1; u <= iu + 1; ++u) {
+      if (u < 0 || v < 0 || u >= cloud.width() || v >= cloud.height()) continue;
+      const Eigen::Vector3f p = cloud.at(u, v);
+      if (!ValidPoint(p)) continue;
+      const float d2 = (p - centre).squaredNorm();
+      if (d2 <= best_d2) {
+        best_d2 = d2;
+        best = Eigen::Vector2i(u, v);
+      }
+    }
+  return best;
+}
+
+template <typename Source>
+Neighbourhood Find(const Source& cloud, const Intrinsics& k, const Eigen::Vector3f& c,
                    uint64_t stream, const NeighbourhoodOptions& o) {
+  using S = Search<Source>;
   Neighbourhood h;
   if (!(ValidPoint(c) && c.z() > 0)) return h;
-  h.start = StartPixel(cloud, k, c, o.radius_m);
+  h.start = StartPixelIn(cloud, k, c, o.radius_m);
   if (h.start.x() < 0) return h;
 
   // Window containing the projection of the whole r ball: for |p - c| <= r,
@@ -169,10 +236,8 @@ Neighbourhood Find(const OrganizedCloud& cloud, const Intrinsics& k, const Eigen
     const double h_px = std::ceil(f * r * std::sqrt(1.0 + t * t) / near) + 2.0;
     return static_cast<int>(std::min<double>(h_px, o.max_half_window_px));
   };
-  Search s(cloud, k, c, h.start, Eigen::Vector2i(half(k.fx, c.x() / zc), half(k.fy, c.y() / zc)),
-           o);
+  S s(cloud, k, c, h.start, Eigen::Vector2i(half(k.fx, c.x() / zc), half(k.fy, c.y() / zc)), o);
 
-  Rng rng(o.seed, stream);
   const size_t want = static_cast<size_t>(o.max_points);
   h.points.reserve(want);
   h.pixels.reserve(want);
@@ -181,33 +246,57 @@ Neighbourhood Find(const OrganizedCloud& cloud, const Intrinsics& k, const Eigen
     h.points.push_back(cloud.at(u, v));
     h.pixels.emplace_back(u, v);
   };
-  const uint64_t nw = s.window_pixels();
+  // The window has at most (2 * 255 + 1)^2 pixels: 32-bit index arithmetic.
+  const uint32_t nw = static_cast<uint32_t>(s.window_pixels());
+  const uint32_t ww = static_cast<uint32_t>(s.window_width());
   const long max_trials = long(o.max_trials_per_point) * o.max_points;
-  for (long t = 0; t < max_trials && h.points.size() < want; ++t) {
-    const size_t i = static_cast<size_t>(rng.Below(nw));
-    const auto st = s.state(i);
-    if (st == Search::kChosen || st == Search::kCut) continue;
-    const int u = s.u0() + static_cast<int>(i % s.window_width());
-    const int v = s.v0() + static_cast<int>(i / s.window_width());
-    if (!s.InBall(cloud.at(u, v)) || !s.Reachable(u, v)) continue;
-    take(i, u, v);
+  // Draws are made kAhead trials early and their pixels prefetched: most draws miss the cache
+  // (a fresh pixel of a window a few hundred kB wide), and the test of one does not change which
+  // pixel the next draw is. The draws and their order are those of one Rng(seed, stream) stream.
+  constexpr int kAhead = 8;
+  struct Draw {
+    uint32_t i;
+    int u, v;
+  };
+  Rng rng(o.seed, stream);
+  Draw ring[kAhead];
+  auto draw = [&]() {
+    Draw d;
+    d.i = static_cast<uint32_t>(rng.Below(nw));
+    d.u = s.u0() + static_cast<int>(d.i % ww);
+    d.v = s.v0() + static_cast<int>(d.i / ww);
+    cloud.Prefetch(d.u, d.v);
+    return d;
+  };
+  const long ahead = std::min<long>(kAhead, max_trials);
+  for (long t = 0; t < ahead; ++t) ring[t] = draw();
+  long t = 0;
+  for (; t < max_trials && h.points.size() < want; ++t) {
+    const Draw d = ring[t % kAhead];
+    if (t + kAhead < max_trials) ring[t % kAhead] = draw();
+    const auto st = s.state(d.i);
+    if (st == S::kChosen || st == S::kCut) continue;
+    if (!s.InBall(cloud.at(d.u, d.v)) || !s.Reachable(d.u, d.v)) continue;
+    take(d.i, d.u, d.v);
   }
   if (h.points.size() < want) {
-    // Few reachable pixels: enumerate them and draw the rest without replacement.
+    // Few reachable pixels: enumerate them and draw the rest without replacement, continuing
+    // the stream after the t draws the loop used (the lookahead drew past them).
     h.enumerated = true;
+    rng = Rng(o.seed, stream);
+    for (long j = 0; j < t; ++j) rng.Next();
     std::vector<uint32_t> rest;
-    for (size_t i = 0; i < nw; ++i) {
+    for (uint32_t i = 0; i < nw; ++i) {
       const auto st = s.state(i);
-      if (st == Search::kChosen || st == Search::kCut) continue;
-      const int u = s.u0() + static_cast<int>(i % s.window_width());
-      const int v = s.v0() + static_cast<int>(i / s.window_width());
-      if (s.InBall(cloud.at(u, v)) && s.Reachable(u, v)) rest.push_back(static_cast<uint32_t>(i));
+      if (st == S::kChosen || st == S::kCut) continue;
+      const int u = s.u0() + static_cast<int>(i % ww);
+      const int v = s.v0() + static_cast<int>(i / ww);
+      if (s.InBall(cloud.at(u, v)) && s.Reachable(u, v)) rest.push_back(i);
     }
     for (size_t j = 0; j < rest.size() && h.points.size() < want; ++j) {
       std::swap(rest[j], rest[j + rng.Below(rest.size() - j)]);  // Partial Fisher-Yates.
-      const size_t i = rest[j];
-      take(i, s.u0() + static_cast<int>(i % s.window_width()),
-           s.v0() + static_cast<int>(i / s.window_width()));
+      const uint32_t i = rest[j];
+      take(i, s.u0() + static_cast<int>(i % ww), s.v0() + static_cast<int>(i / ww));
     }
   }
   return h;
@@ -240,43 +329,32 @@ bool NeighbourhoodOptions::Check(std::string* why) const {
 
 Eigen::Vector2i StartPixel(const OrganizedCloud& cloud, const Intrinsics& k,
                            const Eigen::Vector3f& centre, double radius_m) {
-  const Eigen::Vector2i none(-1, -1);
-  if (!(ValidPoint(centre) && centre.z() > 0)) return none;
-  double pu, pv;
-  if (!k.Project(centre.cast<double>(), &pu, &pv)) return none;
-  if (!(std::abs(pu) < 1e6 && std::abs(pv) < 1e6)) return none;
-  const int iu = static_cast<int>(std::lround(pu)), iv = static_cast<int>(std::lround(pv));
-  Eigen::Vector2i best = none;
-  float best_d2 = static_cast<float>(radius_m * radius_m);
-  for (int v = iv - 1; v <= iv + 1; ++v)
-    for (int u = iu - 1; u <= iu + 1; ++u) {
-      if (u < 0 || v < 0 || u >= cloud.width || v >= cloud.height) continue;
-      const Eigen::Vector3f& p = cloud.at(u, v);
-      if (!ValidPoint(p)) continue;
-      const float d2 = (p - centre).squaredNorm();
-      if (d2 <= best_d2) {
-        best_d2 = d2;
-        best = Eigen::Vector2i(u, v);
-      }
-    }
-  return best;
+  return StartPixelIn(CloudSource(cloud), k, centre, radius_m);
 }
 
 Neighbourhood FindNeighbourhood(const OrganizedCloud& cloud, const Intrinsics& intrinsics,
                                 const Eigen::Vector3f& centre, uint64_t stream,
                                 const NeighbourhoodOptions& options) {
-  CheckInputs(cloud, intrinsics, options);
-  return Find(cloud, intrinsics, centre, stream, options);
+  CheckInputs(cloud.width, cloud.height, cloud.points.size(), "cloud", intrinsics, options);
+  return Find(CloudSource(cloud), intrinsics, centre, stream, options);
+}
+
+Neighbourhood FindNeighbourhood(const DepthImage& depth, const Intrinsics& intrinsics,
+                                const Eigen::Vector3f& centre, uint64_t stream,
+                                const NeighbourhoodOptions& options) {
+  CheckInputs(depth.width, depth.height, depth.data.size(), "depth image", intrinsics, options);
+  return Find(DepthSource(depth, intrinsics), intrinsics, centre, stream, options);
 }
 
 std::vector<Neighbourhood> FindNeighbourhoods(const OrganizedCloud& cloud,
                                               const Intrinsics& intrinsics,
                                               const std::vector<Eigen::Vector3f>& centres,
                                               const NeighbourhoodOptions& options, int threads) {
-  CheckInputs(cloud, intrinsics, options);
+  CheckInputs(cloud.width, cloud.height, cloud.points.size(), "cloud", intrinsics, options);
   std::vector<Neighbourhood> out(centres.size());
+  const CloudSource source(cloud);
   ParallelFor(centres.size(), threads,
-              [&](size_t i) { out[i] = Find(cloud, intrinsics, centres[i], i, options); });
+              [&](size_t i) { out[i] = Find(source, intrinsics, centres[i], i, options); });
   return out;
 }
 

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "trailpatch/sensor/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/sensor/organized_cloud.h"
 
@@ -68,6 +69,12 @@ Eigen::Vector2i StartPixel(const OrganizedCloud& cloud, const Intrinsics& intrin
 // (full resolution, with its intrinsics). Empty when no valid pixel of C is near the centre.
 // Throws Error for bad options or a cloud whose size differs from the intrinsics'.
 Neighbourhood FindNeighbourhood(const OrganizedCloud& cloud, const Intrinsics& intrinsics,
+                                const Eigen::Vector3f& centre, uint64_t stream,
+                                const NeighbourhoodOptions& options = {});
+
+// The same search with C given as its depth image (C = BackProject(depth, intrinsics)): the same
+// result bit for bit, without building C (points are back-projected as the search reads them).
+Neighbourhood FindNeighbourhood(const DepthImage& depth, const Intrinsics& intrinsics,
                                 const Eigen::Vector3f& centre, uint64_t stream,
                                 const NeighbourhoodOptions& options = {});
 

@@ -16,7 +16,7 @@ PreprocessedFrame Preprocess(const DepthImage& depth, const Intrinsics& intrinsi
 }
 
 void Preprocess(const DepthImage& depth, const Intrinsics& intrinsics,
-                const PreprocessOptions& options, PreprocessedFrame* out) {
+                const PreprocessOptions& options, PreprocessedFrame* out, bool full_cloud) {
   std::string why;
   if (!options.Check(&why)) ThrowError("", 0, "PreprocessOptions", why);
   if (!intrinsics.Check(&why)) ThrowError("", 0, "intrinsics", why);
@@ -27,7 +27,11 @@ void Preprocess(const DepthImage& depth, const Intrinsics& intrinsics,
                    std::to_string(intrinsics.height));
   out->intrinsics = intrinsics;
   BilateralFilterDepth(depth, options.bilateral, &out->depth_m);  // Step 3.
-  BackProject(out->depth_m, intrinsics, &out->cloud);             // Step 2 on the result.
+  if (full_cloud) {
+    BackProject(out->depth_m, intrinsics, &out->cloud);  // Step 2 on the result.
+  } else {
+    out->cloud = OrganizedCloud();
+  }
   out->down_intrinsics = DownsampleIntrinsics(intrinsics, options.downsample);
   MedianDownsample(out->depth_m, options.downsample, &out->down_depth_m);  // Step 4.
   BackProject(out->down_depth_m, out->down_intrinsics, &out->down_cloud);

@@ -22,7 +22,7 @@ struct PreprocessOptions {
 struct PreprocessedFrame {
   Intrinsics intrinsics;       // Of C (the input's).
   DepthImage depth_m;          // C's depth after the bilateral filter [m], NaN invalid.
-  OrganizedCloud cloud;        // C: depth_m back-projected (step 2 + 3).
+  OrganizedCloud cloud;        // C: depth_m back-projected (step 2 + 3); see full_cloud.
   Intrinsics down_intrinsics;  // Of D (downsample.h: fx / 2, (cx - 0.5) / 2).
   DepthImage down_depth_m;     // D's depth [m], NaN invalid.
   OrganizedCloud down_cloud;   // D: down_depth_m back-projected with down_intrinsics (step 4).
@@ -31,8 +31,10 @@ struct PreprocessedFrame {
 // Throws Error for bad options or when depth's size differs from the intrinsics'.
 PreprocessedFrame Preprocess(const DepthImage& depth, const Intrinsics& intrinsics,
                              const PreprocessOptions& options = {});
-// Same, reusing the buffers of *out (for per-frame loops).
+// Same, reusing the buffers of *out (for per-frame loops). With full_cloud false, C is not
+// back-projected (out->cloud is left empty): for callers that read C from depth_m, as the
+// pipeline's neighbourhood search does (FindNeighbourhood's depth-image overload).
 void Preprocess(const DepthImage& depth, const Intrinsics& intrinsics,
-                const PreprocessOptions& options, PreprocessedFrame* out);
+                const PreprocessOptions& options, PreprocessedFrame* out, bool full_cloud = true);
 
 }  // namespace trailpatch
