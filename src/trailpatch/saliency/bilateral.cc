@@ -95,6 +95,41 @@ void ValidDepthBitRange(const float* z, size_t n, int32_t* lo, int32_t* hi) {
   *hi = bmax;
 }
 
+// Smallest and largest valid depth of z[0, n) (false when none is valid), by the same bit
+// ordering as ValidDepthBitRange, 4 lanes at a time where SSE2 is.
+bool ValidDepthRange(const float* z, int n, float* lo, float* hi) {
+  const float inf = std::numeric_limits<float>::infinity();
+  float mn = inf, mx = -inf;
+  int i = 0;
+#if defined(__SSE2__)
+  const __m128 vzero = _mm_setzero_ps(), vinf = _mm_set1_ps(inf), vninf = _mm_set1_ps(-inf);
+  __m128 vmn = vinf, vmx = vninf;
+  for (; i + 4 <= n; i += 4) {
+    const __m128 x = _mm_loadu_ps(z + i);
+    // NaN compares false: invalid lanes become +inf for the min and -inf for the max.
+    const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(x, vzero), _mm_cmplt_ps(x, vinf));
+    vmn = _mm_min_ps(vmn, _mm_or_ps(_mm_and_ps(ok, x), _mm_andnot_ps(ok, vinf)));
+    vmx = _mm_max_ps(vmx, _mm_or_ps(_mm_and_ps(ok, x), _mm_andnot_ps(ok, vninf)));
+  }
+  alignas(16) float a[4], b[4];
+  _mm_store_ps(a, vmn);
+  _mm_store_ps(b, vmx);
+  for (int k = 0; k < 4; ++k) {
+    mn = std::min(mn, a[k]);
+    mx = std::max(mx, b[k]);
+  }
+#endif
+  for (; i < n; ++i) {
+    if (!ValidDepth(z[i])) continue;
+    mn = std::min(mn, z[i]);
+    mx = std::max(mx, z[i]);
+  }
+  if (!(mn <= mx)) return false;
+  *lo = mn;
+  *hi = mx;
+  return true;
+}
+
 }  // namespace
 
 bool BilateralOptions::Check(std::string* why) const {
@@ -167,35 +202,77 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
     alpha_x[u] = x - static_cast<float>(slice_x[u]);
   }
 
-  // Splat (nearest cell). Invalid pixels are left out: they carry no information. Neighbouring
-  // pixels mostly share a cell, so sums run in registers and are flushed when the cell changes
-  // (adding into memory pixel by pixel would chain every add through a store and a load).
-  for (int v = 0; v < H; ++v) {
-    const long iy = static_cast<long>(static_cast<float>(v) / sigma_s + 0.5f) + kPad;
-    const float* row = &depth.data[size_t(v) * W];
-    float* grow = grid.data() + iy * ys;
-    float* cell = nullptr;
-    float sum = 0.0f, count = 0.0f;
-    for (int u = 0; u < W; ++u) {
-      const float z = row[u];
-      if (!ValidDepth(z)) continue;
-      const long iz = static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad;
-      float* c = grow + splat_x[u] * xs + iz * zs;
-      if (c != cell) {
-        if (cell) {
-          cell[0] += sum;
-          cell[1] += count;
+  // Splat (nearest cell). Invalid pixels are left out: they carry no information. The image rows
+  // that splat into one grid row (about sigma_s of them) are summed first into kParts private
+  // copies of that grid row, pixel u into copy u % kParts: neighbouring pixels mostly share a
+  // cell, and adding them into one place would chain every add through a store and a load. The
+  // copies are then added into the grid in a fixed order, over the depth cells the rows reach.
+  constexpr int kParts = 4;
+  std::vector<float> parts(size_t(kParts * ys), 0.0f);
+  for (int v0 = 0; v0 < H;) {
+    const long iy = static_cast<long>(static_cast<float>(v0) / sigma_s + 0.5f) + kPad;
+    int v1 = v0 + 1;
+    while (v1 < H && static_cast<long>(static_cast<float>(v1) / sigma_s + 0.5f) + kPad == iy) ++v1;
+    float rmin, rmax;
+    if (!ValidDepthRange(&depth.data[size_t(v0) * W], (v1 - v0) * W, &rmin, &rmax)) {
+      v0 = v1;
+      continue;
+    }
+    const long izlo = static_cast<long>((rmin - zmin) * inv_r + 0.5f) + kPad;
+    const long izhi = static_cast<long>((rmax - zmin) * inv_r + 0.5f) + kPad;
+    for (int v = v0; v < v1; ++v) {
+      const float* row = &depth.data[size_t(v) * W];
+      int u = 0;
+#if defined(__SSE2__)
+      // Four pixels at a time: their cells in lanes (invalid pixels: a flag), then the adds.
+      const __m128 vzmin = _mm_set1_ps(zmin), vinv = _mm_set1_ps(inv_r), vhalf = _mm_set1_ps(0.5f);
+      const __m128 vzero = _mm_setzero_ps();
+      const __m128 vinf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+      for (; u + kParts <= W; u += kParts) {
+        const __m128 z = _mm_loadu_ps(row + u);
+        const int ok = _mm_movemask_ps(_mm_and_ps(_mm_cmpgt_ps(z, vzero), _mm_cmplt_ps(z, vinf)));
+        if (!ok) continue;
+        // Invalid lanes get cell 0 and are skipped below.
+        const __m128 zc = _mm_and_ps(_mm_cmpgt_ps(z, vzero), _mm_cmplt_ps(z, vinf));
+        const __m128i iz = _mm_cvttps_epi32(
+            _mm_and_ps(zc, _mm_add_ps(_mm_mul_ps(_mm_sub_ps(z, vzmin), vinv), vhalf)));
+        alignas(16) int32_t izs[4];
+        alignas(16) float zs4[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(izs), iz);
+        _mm_store_ps(zs4, z);
+        for (int k = 0; k < kParts; ++k) {
+          if (!(ok >> k & 1)) continue;
+          float* c = parts.data() + k * ys + splat_x[u + k] * xs + (izs[k] + kPad) * zs;
+          c[0] += zs4[k];
+          c[1] += 1.0f;
         }
-        cell = c;
-        sum = count = 0.0f;
       }
-      sum += z;
-      count += 1.0f;
+#endif
+      for (; u < W; ++u) {
+        const float z = row[u];
+        if (!ValidDepth(z)) continue;
+        const long iz = static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad;
+        float* c = parts.data() + (u % kParts) * ys + splat_x[u] * xs + iz * zs;
+        c[0] += z;
+        c[1] += 1.0f;
+      }
     }
-    if (cell) {
-      cell[0] += sum;
-      cell[1] += count;
+    // Merge the copies into grid row iy and clear them for the next group.
+    float* grow = grid.data() + iy * ys;
+    const long len = (izhi - izlo + 1) * zs;
+    for (long ix = 0; ix < gx; ++ix) {
+      const long off = ix * xs + izlo * zs;
+      float* p0 = parts.data() + off;
+      float* p1 = p0 + ys;
+      float* p2 = p1 + ys;
+      float* p3 = p2 + ys;
+      float* o = grow + off;
+      for (long j = 0; j < len; ++j) {
+        o[j] += ((p0[j] + p1[j]) + (p2[j] + p3[j]));
+        p0[j] = p1[j] = p2[j] = p3[j] = 0.0f;
+      }
     }
+    v0 = v1;
   }
 
   // Blur along z, x, y (Gaussian of std one cell in each: sigma_r, sigma_s, sigma_s).
@@ -204,22 +281,19 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
   Blur5(grid.data(), tmp.data(), 1, 0, int(gy), ys, ys);
   const float* g = tmp.data();
 
+  std::vector<float> slab;
   // Slice: trilinear interpolation at the pixel's own (u, v, z), then value / weight. The pixel's
   // nearest cell is one of the eight corners and holds its own weight after the blur, so the
   // weight is > 0 at every valid pixel. The y interpolation is the same for a whole image row,
   // so it is done once per row into a slab over (x, z), restricted to the row's depth cells.
-  std::vector<float> slab;
   for (int v = 0; v < H; ++v) {
     const float* row = &depth.data[size_t(v) * W];
     float* dst = &out->data[size_t(v) * W];
-    long izlo = gz, izhi = -1;
-    for (int u = 0; u < W; ++u) {
-      if (!ValidDepth(row[u])) continue;
-      const long iz = static_cast<long>((row[u] - zmin) * inv_r + kPad);
-      izlo = std::min(izlo, iz);
-      izhi = std::max(izhi, iz);
-    }
-    if (izhi < 0) continue;  // No valid pixel in this row.
+    // The row's depth cells: iz(z) is monotonic in z, so they are iz(min z) .. iz(max z).
+    float rmin, rmax;
+    if (!ValidDepthRange(row, W, &rmin, &rmax)) continue;  // No valid pixel in this row.
+    const long izlo = static_cast<long>((rmin - zmin) * inv_r + kPad);
+    const long izhi = static_cast<long>((rmax - zmin) * inv_r + kPad);
     const float y = static_cast<float>(v) / sigma_s + kPad;
     const long iy = static_cast<long>(y);
     const float ay = y - static_cast<float>(iy);
