@@ -87,14 +87,15 @@ void BM_StageI(benchmark::State& state) {
 }
 BENCHMARK(BM_StageI)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// As ProcessFrame runs them: the integral images rebuilt in a buffer reused frame after frame.
+// As ProcessFrame runs them: integral images and seeds rebuilt in buffers reused frame after frame.
 void BM_StagesII_III(benchmark::State& state) {
   const Data& d = TheData();
   IntegralMoments moments;
+  SaliencyResult s;
   for (auto _ : state) {
     moments.Build(d.pre.down_cloud);
-    SaliencyResult s = ComputeSaliency(d.pre.down_cloud, d.pre.down_intrinsics, moments,
-                                       d.frame.gravity_in_cam, d.options.saliency);
+    ComputeSaliency(d.pre.down_cloud, d.pre.down_intrinsics, moments, d.frame.gravity_in_cam,
+                    d.options.saliency, &s);
     benchmark::DoNotOptimize(s.kept.data());
   }
 }

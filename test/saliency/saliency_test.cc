@@ -240,6 +240,36 @@ TEST(Saliency, EvaluatePixelAgreesWithComputeSaliency) {
   EXPECT_THROW(EvaluatePixel(c, kDown, m, g, 320, 0), Error);
 }
 
+// The per-frame overload into a reused result: whatever the result held before (another
+// frame's seeds and counts), it comes out exactly as a fresh ComputeSaliency.
+TEST(Saliency, AReusedResultIsOverwrittenInFull) {
+  Rng rng(test::BaseSeed(), 37);
+  const Eigen::Vector3d g = GravityPitchedDown(40);
+  const OrganizedCloud a = BackProject(TiltedGround(5, 0.002, &rng), kDown);
+  const OrganizedCloud b = BackProject(TiltedGround(40, 0.004, &rng), kDown);
+  IntegralMoments m(a);
+  SaliencyResult reused;
+  ComputeSaliency(a, kDown, m, g, SaliencyOptions{}, &reused);
+  ASSERT_GT(reused.seeds.size(), 1000u);
+  m.Build(b);
+  ComputeSaliency(b, kDown, m, g, SaliencyOptions{}, &reused);
+  const SaliencyResult fresh = ComputeSaliency(b, kDown, g);
+  ASSERT_EQ(reused.seeds.size(), fresh.seeds.size());
+  EXPECT_EQ(reused.kept, fresh.kept);
+  EXPECT_EQ(reused.counts.valid_points, fresh.counts.valid_points);
+  EXPECT_EQ(reused.counts.roi_seeds, fresh.counts.roi_seeds);
+  EXPECT_EQ(reused.counts.no_normal, fresh.counts.no_normal);
+  EXPECT_EQ(reused.counts.removed_don, fresh.counts.removed_don);
+  EXPECT_EQ(reused.counts.removed_dong, fresh.counts.removed_dong);
+  EXPECT_EQ(reused.counts.kept, fresh.counts.kept);
+  for (size_t i = 0; i < fresh.seeds.size(); ++i) {
+    ASSERT_EQ(reused.seeds[i].pixel, fresh.seeds[i].pixel);
+    ASSERT_EQ(reused.seeds[i].fate, fresh.seeds[i].fate);
+    ASSERT_EQ(std::memcmp(&reused.seeds[i].dong_deg, &fresh.seeds[i].dong_deg, sizeof(float)), 0);
+  }
+  EXPECT_GT(fresh.counts.removed_dong, 0);  // 40 deg of slope: steeper than phi_g = 35 deg.
+}
+
 TEST(Saliency, InputErrors) {
   const OrganizedCloud c = BackProject(DepthImage(320, 240, 1.0f), kDown);
   EXPECT_THROW(ComputeSaliency(c, Intrinsics{}, GravityPitchedDown(40)),

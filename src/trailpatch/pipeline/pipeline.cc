@@ -79,6 +79,7 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   // is rebuilt in full for each frame, so results do not depend on what ran before.
   thread_local PreprocessedFrame pre;
   thread_local IntegralMoments moments;
+  thread_local SaliencyResult sal;
 
   // Stage I (steps 2-4).
   // C itself is not built: the neighbourhood search reads its points from the filtered depth.
@@ -87,8 +88,8 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
 
   // Stages II-III (steps 5-9).
   moments.Build(pre.down_cloud);
-  const SaliencyResult sal = ComputeSaliency(pre.down_cloud, pre.down_intrinsics, moments,
-                                             frame.gravity_in_cam, options.saliency);
+  ComputeSaliency(pre.down_cloud, pre.down_intrinsics, moments, frame.gravity_in_cam,
+                  options.saliency, &sal);
   r.fixation_point = sal.fixation_point;
   r.counts = sal.counts;
   const auto t2 = Clock::now();

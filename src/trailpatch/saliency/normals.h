@@ -70,11 +70,12 @@ class IntegralMoments {
 
   // The same in two halves, so a caller can prefetch many windows before reading them: the
   // four table entries of a window (false when the clipped window is empty), then its moments.
+  // Filled by Corners (no initialisers: the hot loop keeps arrays of them on the stack).
   struct WindowCorners {
-    const double* top_left = nullptr;
-    const double* top_right = nullptr;
-    const double* bottom_left = nullptr;
-    const double* bottom_right = nullptr;
+    const double* top_left;
+    const double* top_right;
+    const double* bottom_left;
+    const double* bottom_right;
   };
   bool Corners(int u0, int v0, int u1, int v1, WindowCorners* w) const;
   static void Prefetch(const WindowCorners& w);

@@ -182,33 +182,37 @@ SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsic
 SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsics& k,
                                const IntegralMoments& moments, const Eigen::Vector3d& g,
                                const SaliencyOptions& o) {
+  SaliencyResult r;
+  ComputeSaliency(down_cloud, k, moments, g, o, &r);
+  return r;
+}
+
+void ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsics& k,
+                     const IntegralMoments& moments, const Eigen::Vector3d& g,
+                     const SaliencyOptions& o, SaliencyResult* out) {
   CheckInputs(down_cloud, k, o);
   if (moments.width() != down_cloud.width || moments.height() != down_cloud.height)
     ThrowError("", 0, "moments", "integral images were built for another cloud size");
-  SaliencyResult r;
+  SaliencyResult& r = *out;
   r.fixation_point = FixationPoint(g, o.fixation);  // Step 5.
+  r.seeds.clear();
+  r.kept.clear();
+  r.counts = SaliencyCounts();
   const Eigen::Vector3f f = r.fixation_point.cast<float>();
   const Eigen::Vector3f up = (-g).cast<float>();
   const float roi2 = static_cast<float>(o.fixation.roi_radius_m * o.fixation.roi_radius_m);
   const float cos_don = static_cast<float>(std::cos(o.don_max_deg / kDegPerRad));
   const float cos_dong = static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad));
   SaliencyCounts& c = r.counts;
-  // Step 6: count, then fill, the seeds (raster order).
-  int roi = 0;
-  for (const Eigen::Vector3f& p : down_cloud.points) {
-    if (!ValidPoint(p)) continue;
-    ++c.valid_points;
-    roi += (p - f).squaredNorm() <= roi2;
-  }
-  // Then fill them and run steps 7-9 on each batch of kSeedsPerBatch while it is in cache.
-  r.seeds.reserve(roi);
-  r.kept.reserve(roi);
+  // Step 6: the seeds in raster order, and steps 7-9 on each batch of kSeedsPerBatch while it is
+  // in cache. (A reused *out keeps its capacity, so this rarely reallocates.)
   const internal::WindowSizer sizer(k, o.normals);
   size_t measured = 0;
   for (int v = 0; v < down_cloud.height; ++v)
     for (int u = 0; u < down_cloud.width; ++u) {
       const Eigen::Vector3f& p = down_cloud.at(u, v);
       if (!ValidPoint(p)) continue;
+      ++c.valid_points;
       const float d2 = (p - f).squaredNorm();
       if (d2 > roi2) continue;
       Seed& s = r.seeds.emplace_back();
@@ -227,7 +231,6 @@ SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsic
                  static_cast<int>(r.seeds.size() - measured), &c, &r.kept,
                  static_cast<int>(measured));
   c.roi_seeds = static_cast<int>(r.seeds.size());
-  return r;
 }
 
 Seed EvaluatePixel(const OrganizedCloud& down_cloud, const Intrinsics& k,

@@ -103,6 +103,11 @@ SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsic
                                const IntegralMoments& moments,
                                const Eigen::Vector3d& gravity_in_cam,
                                const SaliencyOptions& options);
+// Same, into *out, reusing its buffers (for per-frame loops; the seeds of a frame are megabytes).
+// *out is overwritten in full.
+void ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsics& down_intrinsics,
+                     const IntegralMoments& moments, const Eigen::Vector3d& gravity_in_cam,
+                     const SaliencyOptions& options, SaliencyResult* out);
 
 // Steps 5-9 at one pixel (u, v) of D, whether or not it is a seed: for the human-selected
 // footholds (the annotated full-resolution pixel maps to D by DownsampledPixel()). The fate
