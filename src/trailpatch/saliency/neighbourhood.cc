@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/parallel.h"
@@ -19,28 +20,39 @@ inline int RoundDiv(int a, int b) {
   return a >= 0 ? (2 * a + b) / (2 * b) : -((-2 * a + b) / (2 * b));
 }
 
-// For every offset d = q - s in [-kMaxHalf, kMaxHalf]^2, the step pred(q) - q as a code
-// (sy + 1) * 3 + (sx + 1). Depends on the offset only, so one table serves every search; built
-// once, thread-safe (function-local static).
-const uint8_t* PredecessorTable() {
-  static const std::vector<uint8_t> table = [] {
-    constexpr int side = 2 * kMaxHalf + 1;
-    std::vector<uint8_t> t(size_t(side) * side);
-    for (int dy = -kMaxHalf; dy <= kMaxHalf; ++dy)
-      for (int dx = -kMaxHalf; dx <= kMaxHalf; ++dx) {
-        const int n = std::max(std::abs(dx), std::abs(dy));
-        int sx = 0, sy = 0;
-        if (n > 0) {
-          sx = RoundDiv(dx * (n - 1), n) - dx;
-          sy = RoundDiv(dy * (n - 1), n) - dy;
-        }
-        t[size_t(dy + kMaxHalf) * side + (dx + kMaxHalf)] =
-            static_cast<uint8_t>((sy + 1) * 3 + (sx + 1));
+// Window half sides up to kSmallHalf (seeds beyond ~0.9 m at Kinect resolution) use a table
+// small enough for the L1 cache (16 kB): the path walk is a chain of dependent table loads.
+constexpr int kSmallHalf = 63;
+
+// For every offset d = q - s in [-max_half, max_half]^2, the step pred(q) - q as a code
+// (sy + 1) * 3 + (sx + 1). Depends on the offset only, so one table serves every search (and the
+// small table is the centre of the large one); built once, thread-safe (function-local statics).
+// Returns the entry of d = 0; the entry of d is at [dy * (2 max_half + 1) + dx].
+std::vector<uint8_t> MakePredecessorTable(int max_half) {
+  const int side = 2 * max_half + 1;
+  std::vector<uint8_t> t(size_t(side) * side);
+  for (int dy = -max_half; dy <= max_half; ++dy)
+    for (int dx = -max_half; dx <= max_half; ++dx) {
+      const int n = std::max(std::abs(dx), std::abs(dy));
+      int sx = 0, sy = 0;
+      if (n > 0) {
+        sx = RoundDiv(dx * (n - 1), n) - dx;
+        sy = RoundDiv(dy * (n - 1), n) - dy;
       }
-    return t;
-  }();
-  return table.data();
+      t[size_t(dy + max_half) * side + (dx + max_half)] =
+          static_cast<uint8_t>((sy + 1) * 3 + (sx + 1));
+    }
+  return t;
 }
+const uint8_t* PredecessorTableCentre(bool small) {
+  static const std::vector<uint8_t> large = MakePredecessorTable(kMaxHalf);
+  static const std::vector<uint8_t> little = MakePredecessorTable(kSmallHalf);
+  const int h = small ? kSmallHalf : kMaxHalf;
+  return (small ? little : large).data() + size_t(h) * (2 * h + 1) + h;
+}
+// The step of a code, per axis.
+constexpr int8_t kStepX[9] = {-1, 0, 1, -1, 0, 1, -1, 0, 1};
+constexpr int8_t kStepY[9] = {-1, -1, -1, 0, 0, 0, 1, 1, 1};
 
 // C's points, read from the cloud itself.
 class CloudSource {
@@ -97,7 +109,9 @@ class Search {
         min_edge_(static_cast<float>(o.min_edge_m)),
         edge_per_z_(static_cast<float>(o.edge_footprints / std::min(k.fx, k.fy))),
         max_gap_(o.max_gap_px),
-        table_(PredecessorTable()) {
+        small_table_(std::max(half.x(), half.y()) <= kSmallHalf),
+        table_side_(2 * (small_table_ ? kSmallHalf : kMaxHalf) + 1),
+        table_(PredecessorTableCentre(small_table_)) {
     u0_ = std::max(0, su_ - half.x());
     u1_ = std::min(cloud.width() - 1, su_ + half.x());
     v0_ = std::max(0, sv_ - half.y());
@@ -125,15 +139,14 @@ class Search {
     // Walk toward the start until a pixel whose answer is known.
     int n = 0;
     int cu = u, cv = v;
-    constexpr int side = 2 * kMaxHalf + 1;
     for (;;) {
       const uint8_t st = state_[Index(cu, cv)];
       if (st == kReachable || st == kChosen) break;
       if (st == kCut) return Cut(n - 1);
       chain_[n++] = Eigen::Vector2i(cu, cv);
-      const uint8_t code = table_[size_t(cv - sv_ + kMaxHalf) * side + (cu - su_ + kMaxHalf)];
-      cu += code % 3 - 1;
-      cv += code / 3 - 1;
+      const uint8_t code = table_[std::ptrdiff_t(cv - sv_) * table_side_ + (cu - su_)];
+      cu += kStepX[code];
+      cv += kStepY[code];
     }
     // Walk back out, joining each valid pixel to the last reachable one (the anchor).
     Eigen::Vector3f anchor = cloud_.at(cu, cv);
@@ -175,7 +188,9 @@ class Search {
   const int su_, sv_;
   const float r2_, min_edge_, edge_per_z_;
   const int max_gap_;
-  const uint8_t* table_;
+  const bool small_table_;
+  const int table_side_;
+  const uint8_t* table_;  // Entry of offset 0 (PredecessorTableCentre).
   int u0_ = 0, u1_ = 0, v0_ = 0, v1_ = 0, ww_ = 0;
   std::vector<uint8_t> state_;
   std::vector<Eigen::Vector2i> chain_;
