@@ -270,6 +270,39 @@ TEST(Saliency, AReusedResultIsOverwrittenInFull) {
   EXPECT_GT(fresh.counts.removed_dong, 0);  // 40 deg of slope: steeper than phi_g = 35 deg.
 }
 
+// ComputeSaliency's batched windows (corner offsets for 16 lanes at once) against the
+// one-window path (EstimateTwoScaleNormals, IntegralMoments::Corners), bit for bit, over every
+// pixel of D: with an ROI of 100 m every valid pixel is a seed, the image borders clip windows,
+// and dropouts leave some windows too sparse for a normal.
+TEST(Saliency, BatchedWindowsAreTheSingleWindowPathBitForBit) {
+  Rng rng(test::BaseSeed(), 38);
+  DepthImage d = TiltedGround(10, 0.003, &rng);
+  for (int i = 0; i < 20000; ++i)
+    d(static_cast<int>(rng.Below(320)), static_cast<int>(rng.Below(240))) = kInvalidDepth;
+  const OrganizedCloud c = BackProject(d, kDown);
+  const IntegralMoments m(c);
+  SaliencyOptions o;
+  o.fixation.roi_radius_m = 100;
+  const SaliencyResult r = ComputeSaliency(c, kDown, m, GravityPitchedDown(40), o);
+  ASSERT_EQ(r.counts.roi_seeds, r.counts.valid_points);
+  int border = 0, no_normal = 0;
+  for (const Seed& s : r.seeds) {
+    const int u = s.pixel.x(), v = s.pixel.y();
+    const TwoScaleNormals t = EstimateTwoScaleNormals(m, c, kDown, u, v, o.normals);
+    ASSERT_EQ(t.coarse.ok && t.fine.ok, s.fate != SeedFate::kNoNormal) << u << "," << v;
+    if (t.coarse.ok)
+      ASSERT_EQ(std::memcmp(t.coarse.normal.data(), s.normal.data(), sizeof(float) * 3), 0)
+          << u << "," << v;
+    if (t.fine.ok)
+      ASSERT_EQ(std::memcmp(t.fine.normal.data(), s.normal_small.data(), sizeof(float) * 3), 0)
+          << u << "," << v;
+    border += u < 5 || v < 5 || u >= 315 || v >= 235;
+    no_normal += s.fate == SeedFate::kNoNormal;
+  }
+  EXPECT_GT(border, 1000);
+  EXPECT_GT(no_normal, 0);
+}
+
 TEST(Saliency, InputErrors) {
   const OrganizedCloud c = BackProject(DepthImage(320, 240, 1.0f), kDown);
   EXPECT_THROW(ComputeSaliency(c, Intrinsics{}, GravityPitchedDown(40)),

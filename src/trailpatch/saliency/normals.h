@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstdint>
 #include <initializer_list>
 #include <limits>
 #include <string>
@@ -78,6 +79,18 @@ class IntegralMoments {
     const double* bottom_right;
   };
   bool Corners(int u0, int v0, int u1, int v1, WindowCorners* w) const;
+  // Corners of kBatch windows of half sides (hu, hv) around (u, v), as table offsets [doubles]
+  // from data(); ok[i] = 0 where the clipped window is empty (its offsets are then 0). Loops
+  // over the lanes that the compiler vectorises; the same windows as Corners.
+  template <int kBatch>
+  void CornerOffsets(const int* u, const int* v, const int* hu, const int* hv, int64_t* tl,
+                     int64_t* tr, int64_t* bl, int64_t* br, int* ok) const;
+  const double* data() const { return table_.data(); }
+  // The moments of the window whose corners are at these offsets (as Covariance).
+  int Covariance(int64_t tl, int64_t tr, int64_t bl, int64_t br, double cov[6]) const {
+    const double* t = table_.data();
+    return Covariance(WindowCorners{t + tl, t + tr, t + bl, t + br}, cov);
+  }
   static void Prefetch(const WindowCorners& w);
   static int Covariance(const WindowCorners& w, double cov[6]);
 
@@ -141,6 +154,26 @@ inline bool IntegralMoments::Corners(int u0, int v0, int u1, int v1, WindowCorne
   w->bottom_left = bottom + size_t(u0) * kChannels;
   w->bottom_right = bottom + size_t(u1 + 1) * kChannels;
   return true;
+}
+
+template <int kBatch>
+inline void IntegralMoments::CornerOffsets(const int* u, const int* v, const int* hu,
+                                           const int* hv, int64_t* tl, int64_t* tr, int64_t* bl,
+                                           int64_t* br, int* ok) const {
+  const int64_t stride = int64_t(width_ + 1) * kChannels;
+  for (int i = 0; i < kBatch; ++i) {
+    const int u0 = std::max(u[i] - hu[i], 0), v0 = std::max(v[i] - hv[i], 0);
+    const int u1 = std::min(u[i] + hu[i], width_ - 1), v1 = std::min(v[i] + hv[i], height_ - 1);
+    const int good = u0 <= u1 && v0 <= v1;
+    const int64_t top = good ? v0 * stride : 0, bottom = good ? (v1 + 1) * stride : 0;
+    const int64_t left = good ? int64_t(u0) * kChannels : 0;
+    const int64_t right = good ? int64_t(u1 + 1) * kChannels : 0;
+    tl[i] = top + left;
+    tr[i] = top + right;
+    bl[i] = bottom + left;
+    br[i] = bottom + right;
+    ok[i] = good;
+  }
 }
 
 inline void IntegralMoments::Prefetch(const WindowCorners& w) {

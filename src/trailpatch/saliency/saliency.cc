@@ -50,19 +50,21 @@ void MeasureBatch(const IntegralMoments& moments, const internal::WindowSizer& s
   int hu[kLanes], hv[kLanes], needed[kLanes], enough[kLanes];
   sizer.Halves(z, scale, hu, hv);
   for (int lane = 0; lane < kLanes; ++lane) needed[lane] = sizer.Needed(hu[lane], hv[lane]);
-  IntegralMoments::WindowCorners corners[kLanes];
+  int pu[kLanes], pv[kLanes];
   for (int lane = 0; lane < kLanes; ++lane) {
     const int j = lane % kSeedsPerBatch;
-    const int u = seeds[j < n ? j : 0].pixel.x(), v = seeds[j < n ? j : 0].pixel.y();
-    enough[lane] = j < n && moments.Corners(u - hu[lane], v - hv[lane], u + hu[lane], v + hv[lane],
-                                            &corners[lane]);
+    pu[lane] = seeds[j < n ? j : 0].pixel.x();
+    pv[lane] = seeds[j < n ? j : 0].pixel.y();
   }
+  int64_t tl[kLanes], tr[kLanes], bl[kLanes], br[kLanes];
+  moments.CornerOffsets<kLanes>(pu, pv, hu, hv, tl, tr, bl, br, enough);
+  for (int lane = n; lane < kSeedsPerBatch; ++lane) enough[lane] = enough[lane + kSeedsPerBatch] = 0;
   internal::NormalBatch b;
   for (int lane = 0; lane < kLanes; ++lane) {
     const int j = lane % kSeedsPerBatch;
     double cov[6] = {1, 0, 0, 1, 0, 1};  // Identity for lanes without a window (ignored).
     if (enough[lane])
-      enough[lane] = IntegralMoments::Covariance(corners[lane], cov) >= needed[lane];
+      enough[lane] = moments.Covariance(tl[lane], tr[lane], bl[lane], br[lane], cov) >= needed[lane];
     internal::SetLane(&b, lane, cov, j < n ? seeds[j].point : Eigen::Vector3f(0, 0, 1));
   }
   internal::SolveNormalBatch(&b);
