@@ -283,6 +283,7 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
   std::array<double, kStallWindow + 1> cost_at{};
   double lambda = lambda0, nu = 2.0;
   bool fresh = true;  // `ne` is a new linearisation (start, or an accepted step).
+  bool cost_first = false;  // The last step was rejected: test the next one's cost alone first.
   Mat As;
   Vec bs, D;
   while (result.iterations < max_iterations) {
@@ -326,11 +327,21 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
     const double predicted = step_s.dot(lambda * D.cwiseProduct(step_s) - bs);
     const Vec step = inv_scale.cwiseProduct(step_s);
     const State trial = model.Update(*state, step);
-    // The normal equations at the trial point come in the same pass as its cost (steps are
-    // rarely rejected, so this saves a pass per iteration).
-    Normal<Model> trial_ne = Evaluate(model, trial, nb, w);
-    const double actual = ne.cost - trial_ne.cost;
-    if (std::isfinite(trial_ne.cost) && actual > 0.0 && predicted > 0.0) {
+    // The normal equations at the trial point usually come in the same pass as its cost (most
+    // steps are accepted, so this saves a pass per iteration). After a rejected step the next
+    // trial's cost is computed alone first: the kAuto free refinement often rejects many steps
+    // in a row while lambda grows, and a cost pass is a fraction of a normal-equations pass.
+    // Either way the accepted state, its normal equations and its cost are the same bits.
+    Normal<Model> trial_ne;
+    bool rejected_by_cost = false;
+    if (cost_first) {
+      const double trial_cost = CostOnly(trial, nb, w);
+      rejected_by_cost = !(std::isfinite(trial_cost) && ne.cost - trial_cost > 0.0 && predicted > 0.0);
+    }
+    if (!rejected_by_cost) trial_ne = Evaluate(model, trial, nb, w);
+    const double actual = rejected_by_cost ? 0.0 : ne.cost - trial_ne.cost;
+    if (!rejected_by_cost && std::isfinite(trial_ne.cost) && actual > 0.0 && predicted > 0.0) {
+      cost_first = false;
       const double gain = actual / predicted;
       const double old_cost = ne.cost;
       *state = trial;
@@ -342,6 +353,7 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
       if (ne.cost <= exact_cost) return stop(LmExit::kExact, true);
       if (actual <= options.cost_tolerance * old_cost) return stop(LmExit::kCost, true);
     } else {
+      cost_first = true;
       lambda *= nu;
       nu *= 2.0;
       if (!(lambda < 1e32)) break;  // No step of any length lowers the cost: see below.
