@@ -95,41 +95,6 @@ void ValidDepthBitRange(const float* z, size_t n, int32_t* lo, int32_t* hi) {
   *hi = bmax;
 }
 
-// Smallest and largest valid depth of z[0, n) (false when none is valid), by the same bit
-// ordering as ValidDepthBitRange, 4 lanes at a time where SSE2 is.
-bool ValidDepthRange(const float* z, int n, float* lo, float* hi) {
-  const float inf = std::numeric_limits<float>::infinity();
-  float mn = inf, mx = -inf;
-  int i = 0;
-#if defined(__SSE2__)
-  const __m128 vzero = _mm_setzero_ps(), vinf = _mm_set1_ps(inf), vninf = _mm_set1_ps(-inf);
-  __m128 vmn = vinf, vmx = vninf;
-  for (; i + 4 <= n; i += 4) {
-    const __m128 x = _mm_loadu_ps(z + i);
-    // NaN compares false: invalid lanes become +inf for the min and -inf for the max.
-    const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(x, vzero), _mm_cmplt_ps(x, vinf));
-    vmn = _mm_min_ps(vmn, _mm_or_ps(_mm_and_ps(ok, x), _mm_andnot_ps(ok, vinf)));
-    vmx = _mm_max_ps(vmx, _mm_or_ps(_mm_and_ps(ok, x), _mm_andnot_ps(ok, vninf)));
-  }
-  alignas(16) float a[4], b[4];
-  _mm_store_ps(a, vmn);
-  _mm_store_ps(b, vmx);
-  for (int k = 0; k < 4; ++k) {
-    mn = std::min(mn, a[k]);
-    mx = std::max(mx, b[k]);
-  }
-#endif
-  for (; i < n; ++i) {
-    if (!ValidDepth(z[i])) continue;
-    mn = std::min(mn, z[i]);
-    mx = std::max(mx, z[i]);
-  }
-  if (!(mn <= mx)) return false;
-  *lo = mn;
-  *hi = mx;
-  return true;
-}
-
 }  // namespace
 
 bool BilateralOptions::Check(std::string* why) const {
@@ -207,33 +172,37 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
   // copies of that grid row, pixel u into copy u % kParts: neighbouring pixels mostly share a
   // cell, and adding them into one place would chain every add through a store and a load. The
   // copies are then added into the grid in a fixed order, over the depth cells the rows reach.
+  // Each row's smallest and largest valid depth come out of the same pass (row_lo > row_hi:
+  // no valid pixel): iz(z) is monotonic in z, so they bound the depth cells a row reaches, for
+  // the merge here and for the slice below.
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> row_lo(H, inf), row_hi(H, -inf);
   constexpr int kParts = 4;
   std::vector<float> parts(size_t(kParts * ys), 0.0f);
   for (int v0 = 0; v0 < H;) {
     const long iy = static_cast<long>(static_cast<float>(v0) / sigma_s + 0.5f) + kPad;
     int v1 = v0 + 1;
     while (v1 < H && static_cast<long>(static_cast<float>(v1) / sigma_s + 0.5f) + kPad == iy) ++v1;
-    float rmin, rmax;
-    if (!ValidDepthRange(&depth.data[size_t(v0) * W], (v1 - v0) * W, &rmin, &rmax)) {
-      v0 = v1;
-      continue;
-    }
-    const long izlo = static_cast<long>((rmin - zmin) * inv_r + 0.5f) + kPad;
-    const long izhi = static_cast<long>((rmax - zmin) * inv_r + 0.5f) + kPad;
+    float rmin = inf, rmax = -inf;
     for (int v = v0; v < v1; ++v) {
       const float* row = &depth.data[size_t(v) * W];
       int u = 0;
+      float lo = inf, hi = -inf;
 #if defined(__SSE2__)
       // Four pixels at a time: their cells in lanes (invalid pixels: a flag), then the adds.
       const __m128 vzmin = _mm_set1_ps(zmin), vinv = _mm_set1_ps(inv_r), vhalf = _mm_set1_ps(0.5f);
       const __m128 vzero = _mm_setzero_ps();
-      const __m128 vinf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+      const __m128 vinf = _mm_set1_ps(inf), vninf = _mm_set1_ps(-inf);
+      __m128 vlo = vinf, vhi = vninf;
       for (; u + kParts <= W; u += kParts) {
         const __m128 z = _mm_loadu_ps(row + u);
-        const int ok = _mm_movemask_ps(_mm_and_ps(_mm_cmpgt_ps(z, vzero), _mm_cmplt_ps(z, vinf)));
-        if (!ok) continue;
-        // Invalid lanes get cell 0 and are skipped below.
+        // NaN compares false: invalid lanes are out of the mask.
         const __m128 zc = _mm_and_ps(_mm_cmpgt_ps(z, vzero), _mm_cmplt_ps(z, vinf));
+        const int ok = _mm_movemask_ps(zc);
+        if (!ok) continue;
+        vlo = _mm_min_ps(vlo, _mm_or_ps(_mm_and_ps(zc, z), _mm_andnot_ps(zc, vinf)));
+        vhi = _mm_max_ps(vhi, _mm_or_ps(_mm_and_ps(zc, z), _mm_andnot_ps(zc, vninf)));
+        // Invalid lanes get cell 0 and are skipped below.
         const __m128i iz = _mm_cvttps_epi32(
             _mm_and_ps(zc, _mm_add_ps(_mm_mul_ps(_mm_sub_ps(z, vzmin), vinv), vhalf)));
         alignas(16) int32_t izs[4];
@@ -247,16 +216,35 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
           c[1] += 1.0f;
         }
       }
+      alignas(16) float a[4], b[4];
+      _mm_store_ps(a, vlo);
+      _mm_store_ps(b, vhi);
+      for (int k = 0; k < 4; ++k) {
+        lo = std::min(lo, a[k]);
+        hi = std::max(hi, b[k]);
+      }
 #endif
       for (; u < W; ++u) {
         const float z = row[u];
         if (!ValidDepth(z)) continue;
+        lo = std::min(lo, z);
+        hi = std::max(hi, z);
         const long iz = static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad;
         float* c = parts.data() + (u % kParts) * ys + splat_x[u] * xs + iz * zs;
         c[0] += z;
         c[1] += 1.0f;
       }
+      row_lo[v] = lo;
+      row_hi[v] = hi;
+      rmin = std::min(rmin, lo);
+      rmax = std::max(rmax, hi);
     }
+    if (!(rmin <= rmax)) {  // No valid pixel in these rows: nothing was added.
+      v0 = v1;
+      continue;
+    }
+    const long izlo = static_cast<long>((rmin - zmin) * inv_r + 0.5f) + kPad;
+    const long izhi = static_cast<long>((rmax - zmin) * inv_r + 0.5f) + kPad;
     // Merge the copies into grid row iy and clear them for the next group.
     float* grow = grid.data() + iy * ys;
     const long len = (izhi - izlo + 1) * zs;
@@ -290,8 +278,8 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
     const float* row = &depth.data[size_t(v) * W];
     float* dst = &out->data[size_t(v) * W];
     // The row's depth cells: iz(z) is monotonic in z, so they are iz(min z) .. iz(max z).
-    float rmin, rmax;
-    if (!ValidDepthRange(row, W, &rmin, &rmax)) continue;  // No valid pixel in this row.
+    const float rmin = row_lo[v], rmax = row_hi[v];
+    if (!(rmin <= rmax)) continue;  // No valid pixel in this row.
     const long izlo = static_cast<long>((rmin - zmin) * inv_r + kPad);
     const long izhi = static_cast<long>((rmax - zmin) * inv_r + kPad);
     const float y = static_cast<float>(v) / sigma_s + kPad;
