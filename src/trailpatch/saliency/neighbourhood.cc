@@ -120,6 +120,10 @@ class Search {
     state_.assign(size_t(ww_) * (v1_ - v0_ + 1), kUnknown);
     state_[Index(su_, sv_)] = kReachable;
     chain_.resize(size_t(std::max(half.x(), half.y())) + 2);
+    for (int code = 0; code < 9; ++code) {
+      step_state_[code] = std::ptrdiff_t(kStepY[code]) * ww_ + kStepX[code];
+      step_table_[code] = std::ptrdiff_t(kStepY[code]) * table_side_ + kStepX[code];
+    }
   }
 
   int u0() const { return u0_; }
@@ -139,12 +143,18 @@ class Search {
     // Walk toward the start until a pixel whose answer is known.
     int n = 0;
     int cu = u, cv = v;
+    // Linear state and table indices move by per-code deltas: the chain of dependent loads per
+    // step is table -> delta -> next index, with no multiplies.
+    std::ptrdiff_t si = Index(cu, cv);
+    std::ptrdiff_t ti = std::ptrdiff_t(cv - sv_) * table_side_ + (cu - su_);
     for (;;) {
-      const uint8_t st = state_[Index(cu, cv)];
+      const uint8_t st = state_[si];
       if (st == kReachable || st == kChosen) break;
       if (st == kCut) return Cut(n - 1);
-      chain_[n++] = Eigen::Vector2i(cu, cv);
-      const uint8_t code = table_[std::ptrdiff_t(cv - sv_) * table_side_ + (cu - su_)];
+      chain_[n++] = Link{cu, cv, si};
+      const uint8_t code = table_[ti];
+      si += step_state_[code];
+      ti += step_table_[code];
       cu += kStepX[code];
       cv += kStepY[code];
     }
@@ -152,7 +162,7 @@ class Search {
     Eigen::Vector3f anchor = cloud_.at(cu, cv);
     int au = cu, av = cv, gap = 0;
     for (int i = n - 1; i >= 0; --i) {
-      const int pu = chain_[i].x(), pv = chain_[i].y();
+      const int pu = chain_[i].u, pv = chain_[i].v;
       const Eigen::Vector3f p = cloud_.at(pu, pv);
       if (!ValidPoint(p)) {
         if (++gap > max_gap_) return Cut(i);
@@ -164,7 +174,7 @@ class Search {
           std::sqrt(static_cast<float>((pu - au) * (pu - au) + (pv - av) * (pv - av)));
       const float limit = std::max(min_edge_, edge_per_z_ * std::max(p.z(), anchor.z()) * span);
       if ((p - anchor).squaredNorm() > limit * limit) return Cut(i);
-      state_[Index(pu, pv)] = kReachable;
+      state_[chain_[i].si] = kReachable;
       anchor = p;
       au = pu;
       av = pv;
@@ -178,8 +188,7 @@ class Search {
   // chain_[0..i] lie beyond a cut: none of them is reachable.
   bool Cut(int i) {
     for (int j = i; j >= 0; --j)
-      if (ValidPoint(cloud_.at(chain_[j].x(), chain_[j].y())))
-        state_[Index(chain_[j].x(), chain_[j].y())] = kCut;
+      if (ValidPoint(cloud_.at(chain_[j].u, chain_[j].v))) state_[chain_[j].si] = kCut;
     return false;
   }
 
@@ -193,7 +202,12 @@ class Search {
   const uint8_t* table_;  // Entry of offset 0 (PredecessorTableCentre).
   int u0_ = 0, u1_ = 0, v0_ = 0, v1_ = 0, ww_ = 0;
   std::vector<uint8_t> state_;
-  std::vector<Eigen::Vector2i> chain_;
+  struct Link {
+    int u, v;
+    std::ptrdiff_t si;  // State index.
+  };
+  std::vector<Link> chain_;
+  std::ptrdiff_t step_state_[9], step_table_[9];  // Index deltas of each step code.
 };
 
 void CheckInputs(int width, int height, size_t size, const char* what, const Intrinsics& k,
