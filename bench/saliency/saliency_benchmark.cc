@@ -94,15 +94,18 @@ int PclWindowSide(const Scene& s, double scale) {
   return 2 * HalfWindowPx(z, scale, s.pre.down_intrinsics, NormalOptions{}).x() + 1;
 }
 
-void BM_StageI(benchmark::State& state) {  // Steps 2-4: filter, back-project, downsample.
+// Steps 2-4: filter, downsample, back-project D; with Arg 1 also the full-resolution C (the
+// pipeline does not build C: its neighbourhood search reads the filtered depth).
+void BM_StageI(benchmark::State& state) {
   const Scene& s = TheScene();
   PreprocessedFrame out;
+  const bool full_cloud = state.range(0) != 0;
   for (auto _ : state) {
-    Preprocess(s.depth, s.k, PreprocessOptions{}, &out);
+    Preprocess(s.depth, s.k, PreprocessOptions{}, &out, full_cloud);
     benchmark::DoNotOptimize(out.down_cloud.points.data());
   }
 }
-BENCHMARK(BM_StageI)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StageI)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_BilateralOnly(benchmark::State& state) {  // Step 3 alone (640x480 depth).
   const Scene& s = TheScene();
@@ -141,11 +144,12 @@ BENCHMARK(BM_PclFastBilateral)->Unit(benchmark::kMillisecond);
 void BM_StagesII_III(benchmark::State& state) {
   const Scene& s = TheScene();
   IntegralMoments moments;
+  SaliencyResult r;  // Reused frame after frame, as ProcessFrame does.
   size_t seeds = 0;
   for (auto _ : state) {
     moments.Build(s.pre.down_cloud);
-    const SaliencyResult r = ComputeSaliency(s.pre.down_cloud, s.pre.down_intrinsics, moments,
-                                             s.gravity, SaliencyOptions{});
+    ComputeSaliency(s.pre.down_cloud, s.pre.down_intrinsics, moments, s.gravity,
+                    SaliencyOptions{}, &r);
     seeds = r.seeds.size();
     benchmark::DoNotOptimize(r.kept.data());
   }
