@@ -51,7 +51,23 @@ class WindowSizer {
   }
   // The same for kNormalBatch lanes (a loop the compiler vectorises).
   void Halves(const float* z, const float* scale, int* hu, int* hv) const {
-    for (int i = 0; i < kNormalBatch; ++i) Lane(z[i], scale[i], &hu[i], &hv[i]);
+    // Lane()'s operations written as selects over local arrays, so the compiler vectorises them
+    // (with the members in locals and the stores last); the same values as Lane().
+    const float ru = ru_, rv = rv_, cap = cap_, mn = min_;
+    float a[kNormalBatch], b[kNormalBatch];
+    for (int i = 0; i < kNormalBatch; ++i) {
+      const bool ok = z[i] > 0.0f;
+      const float inv = scale[i] / (ok ? z[i] : 1.0f);
+      float x = ok ? ru * inv + 0.5f : cap, y = ok ? rv * inv + 0.5f : cap;
+      x = x <= cap ? x : cap;
+      y = y <= cap ? y : cap;
+      a[i] = std::max(x, mn);
+      b[i] = std::max(y, mn);
+    }
+    for (int i = 0; i < kNormalBatch; ++i) {
+      hu[i] = static_cast<int>(a[i]);
+      hv[i] = static_cast<int>(b[i]);
+    }
   }
   int Needed(int hu, int hv) const {
     return hu == hv ? square_[hu] : MinValidPoints((2 * hu + 1) * (2 * hv + 1), options_);
