@@ -26,8 +26,7 @@ constexpr int kSmallHalf = 63;
 
 // For every offset d = q - s in [-max_half, max_half]^2, the step pred(q) - q as a code
 // (sy + 1) * 3 + (sx + 1). Depends on the offset only, so one table serves every search (and the
-// small table is the centre of the large one); built once, thread-safe (function-local statics).
-// Returns the entry of d = 0; the entry of d is at [dy * (2 max_half + 1) + dx].
+// small table is the centre of the large one).
 std::vector<uint8_t> MakePredecessorTable(int max_half) {
   const int side = 2 * max_half + 1;
   std::vector<uint8_t> t(size_t(side) * side);
@@ -44,6 +43,8 @@ std::vector<uint8_t> MakePredecessorTable(int max_half) {
     }
   return t;
 }
+// The small or the large table, built once, thread-safe (function-local statics), as a pointer
+// to the entry of d = 0: the entry of d is at [dy * (2 max_half + 1) + dx].
 const uint8_t* PredecessorTableCentre(bool small) {
   static const std::vector<uint8_t> large = MakePredecessorTable(kMaxHalf);
   static const std::vector<uint8_t> little = MakePredecessorTable(kSmallHalf);
