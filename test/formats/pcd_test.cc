@@ -212,12 +212,18 @@ TEST(Pcd, BadHeadersAndBodiesNameFileLineAndField) {
                      "expected 1, 2, 4 or 8 bytes");
   EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 4", "F F X")), "bad.pcd:4: TYPE",
                      "expected F, U or I");
-  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 2", "F F F")), "bad.pcd", "SIZE 4 or 8");
+  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 2", "F F F")), "bad.pcd:3: SIZE",
+                     "SIZE 4 or 8");
   EXPECT_ERROR_NAMES(decode(Header("binary_lzma")), "bad.pcd:8: DATA",
                      "expected ascii, binary or binary_compressed");
-  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y", "4 4", "F F")), "bad.pcd", "missing field z");
-  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 4", "F F U")), "bad.pcd: z",
+  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y", "4 4", "F F")), "bad.pcd:2: FIELDS",
+                     "missing field z");
+  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 4", "F F U")), "bad.pcd:4: z",
                      "expected a float field");
+  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 4", "F F F", 2, 1, "COUNT 1 2 1\n")),
+                     "bad.pcd:7: y", "expected a float field (TYPE F, COUNT 1)");
+  EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z rgb", "4 4 4 2", "F F F U")),
+                     "bad.pcd:3: rgb", "expected SIZE 4 and COUNT 1 (packed colour)");
   EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 4", "F F F", 2, 1, "FOO 1\n")),
                      "bad.pcd:7", "unknown PCD header line 'FOO 1'");
   EXPECT_ERROR_NAMES(decode(Header("ascii", "x y z", "4 4 4", "F F F", 2, 1, "VIEWPOINT 0 0\n")),

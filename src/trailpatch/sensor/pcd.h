@@ -40,6 +40,9 @@ struct PcdHeader {
   size_t point_size = 0;   // [bytes] Sum of size * count over the fields.
   size_t data_offset = 0;  // [bytes] First byte after the DATA line.
   long data_line = 0;      // 1-based line of the DATA line (ascii point i is on data_line + 1 + i).
+  // 1-based lines of the FIELDS, SIZE, TYPE and COUNT lines (0 when absent), for errors about
+  // what they declared.
+  long fields_line = 0, size_line = 0, type_line = 0, count_line = 0;
 
   int FieldIndex(const std::string& name) const;  // -1 when absent.
 };

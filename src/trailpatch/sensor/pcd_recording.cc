@@ -154,6 +154,7 @@ PcdHeader ParsePcdHeader(const uint8_t* data, size_t size, const std::string& na
         h.fields.push_back(f);
       }
       have_fields = true;
+      h.fields_line = line_no;
     } else if (key == "SIZE") {
       need_fields("SIZE");
       for (size_t i = 0; i < nargs; ++i) {
@@ -164,6 +165,7 @@ PcdHeader ParsePcdHeader(const uint8_t* data, size_t size, const std::string& na
         h.fields[i].size = static_cast<int>(s);
       }
       have_size = true;
+      h.size_line = line_no;
     } else if (key == "TYPE") {
       need_fields("TYPE");
       for (size_t i = 0; i < nargs; ++i) {
@@ -174,11 +176,13 @@ PcdHeader ParsePcdHeader(const uint8_t* data, size_t size, const std::string& na
         h.fields[i].type = tok[i + 1][0];
       }
       have_type = true;
+      h.type_line = line_no;
     } else if (key == "COUNT") {
       need_fields("COUNT");
       for (size_t i = 0; i < nargs; ++i)
         h.fields[i].count = static_cast<int>(ParseCount(tok[i + 1], name, line_no, "COUNT", 1, kMaxCount));
       have_count = true;
+      h.count_line = line_no;
     } else if (key == "WIDTH") {
       if (nargs != 1) ThrowError(name, line_no, key, "expected one value");
       h.width = static_cast<int>(ParseCount(tok[1], name, line_no, key, 0, (1LL << 31) - 1));
@@ -233,7 +237,7 @@ PcdHeader ParsePcdHeader(const uint8_t* data, size_t size, const std::string& na
   if (h.points > kMaxPoints) ThrowError(name, h.data_line, "POINTS", "too many points");
   for (PcdField& f : h.fields) {
     if (f.type == 'F' && f.size != 4 && f.size != 8)
-      ThrowError(name, h.data_line, "TYPE", "field " + f.name + ": a float must have SIZE 4 or 8");
+      ThrowError(name, h.size_line, "SIZE", "field " + f.name + ": a float must have SIZE 4 or 8");
     f.offset = h.point_size;
     h.point_size += static_cast<size_t>(f.size) * static_cast<size_t>(f.count);
   }
@@ -246,15 +250,19 @@ void DecodePcd(const uint8_t* data, size_t size, const std::string& name, PcdClo
   const char* const kXyz[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k) {
     coord[k] = h.FieldIndex(kXyz[k]);
-    if (coord[k] < 0) ThrowError(name, 0, "FIELDS", std::string("missing field ") + kXyz[k] + " (need x y z)");
+    if (coord[k] < 0)
+      ThrowError(name, h.fields_line, "FIELDS",
+                 std::string("missing field ") + kXyz[k] + " (need x y z)");
     const PcdField& f = h.fields[coord[k]];
     if (f.type != 'F' || f.count != 1)
-      ThrowError(name, 0, f.name, "expected a float field (TYPE F, COUNT 1)");
+      ThrowError(name, f.type != 'F' ? h.type_line : h.count_line, f.name,
+                 "expected a float field (TYPE F, COUNT 1)");
   }
   int rgb = h.FieldIndex("rgb");
   if (rgb < 0) rgb = h.FieldIndex("rgba");
   if (rgb >= 0 && (h.fields[rgb].size != 4 || h.fields[rgb].count != 1))
-    ThrowError(name, 0, h.fields[rgb].name, "expected SIZE 4 and COUNT 1 (packed colour)");
+    ThrowError(name, h.fields[rgb].size != 4 ? h.size_line : h.count_line, h.fields[rgb].name,
+               "expected SIZE 4 and COUNT 1 (packed colour)");
 
   PcdCloud& c = *out;
   c.points.clear();
