@@ -290,12 +290,14 @@ TEST(Saliency, BatchedWindowsAreTheSingleWindowPathBitForBit) {
     const int u = s.pixel.x(), v = s.pixel.y();
     const TwoScaleNormals t = EstimateTwoScaleNormals(m, c, kDown, u, v, o.normals);
     ASSERT_EQ(t.coarse.ok && t.fine.ok, s.fate != SeedFate::kNoNormal) << u << "," << v;
-    if (t.coarse.ok)
+    if (t.coarse.ok) {
       ASSERT_EQ(std::memcmp(t.coarse.normal.data(), s.normal.data(), sizeof(float) * 3), 0)
           << u << "," << v;
-    if (t.fine.ok)
+    }
+    if (t.fine.ok) {
       ASSERT_EQ(std::memcmp(t.fine.normal.data(), s.normal_small.data(), sizeof(float) * 3), 0)
           << u << "," << v;
+    }
     border += u < 5 || v < 5 || u >= 315 || v >= 235;
     no_normal += s.fate == SeedFate::kNoNormal;
   }

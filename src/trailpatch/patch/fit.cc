@@ -332,16 +332,17 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
     // trial's cost is computed alone first: the kAuto free refinement often rejects many steps
     // in a row while lambda grows, and a cost pass is a fraction of a normal-equations pass.
     // Either way the accepted state, its normal equations and its cost are the same bits.
+    // A trial is accepted when the model predicts a decrease and the cost does decrease.
+    const auto lowers = [&](double cost) { return std::isfinite(cost) && ne.cost - cost > 0.0; };
+    bool accepted = predicted > 0.0 && (!cost_first || lowers(CostOnly(trial, nb, w)));
     Normal<Model> trial_ne;
-    bool rejected_by_cost = false;
-    if (cost_first) {
-      const double trial_cost = CostOnly(trial, nb, w);
-      rejected_by_cost = !(std::isfinite(trial_cost) && ne.cost - trial_cost > 0.0 && predicted > 0.0);
+    if (accepted) {
+      trial_ne = Evaluate(model, trial, nb, w);
+      accepted = lowers(trial_ne.cost);
     }
-    if (!rejected_by_cost) trial_ne = Evaluate(model, trial, nb, w);
-    const double actual = rejected_by_cost ? 0.0 : ne.cost - trial_ne.cost;
-    if (!rejected_by_cost && std::isfinite(trial_ne.cost) && actual > 0.0 && predicted > 0.0) {
-      cost_first = false;
+    cost_first = !accepted;
+    if (accepted) {
+      const double actual = ne.cost - trial_ne.cost;
       const double gain = actual / predicted;
       const double old_cost = ne.cost;
       *state = trial;
@@ -353,7 +354,6 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
       if (ne.cost <= exact_cost) return stop(LmExit::kExact, true);
       if (actual <= options.cost_tolerance * old_cost) return stop(LmExit::kCost, true);
     } else {
-      cost_first = true;
       lambda *= nu;
       nu *= 2.0;
       if (!(lambda < 1e32)) break;  // No step of any length lowers the cost: see below.

@@ -177,7 +177,10 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
   // the merge here and for the slice below.
   const float inf = std::numeric_limits<float>::infinity();
   std::vector<float> row_lo(H, inf), row_hi(H, -inf);
-  constexpr int kParts = 4;
+  // Depth cell of a valid z: nearest for the splat, the lower trilinear corner for the slice.
+  auto splat_z = [&](float z) { return static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad; };
+  auto slice_z = [&](float z) { return static_cast<long>((z - zmin) * inv_r + kPad); };
+  constexpr int kParts = 4;  // Also the SSE2 lane count of the splat loop (lane k -> copy k).
   std::vector<float> parts(size_t(kParts * ys), 0.0f);
   for (int v0 = 0; v0 < H;) {
     const long iy = static_cast<long>(static_cast<float>(v0) / sigma_s + 0.5f) + kPad;
@@ -229,7 +232,7 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
         if (!ValidDepth(z)) continue;
         lo = std::min(lo, z);
         hi = std::max(hi, z);
-        const long iz = static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad;
+        const long iz = splat_z(z);
         float* c = parts.data() + (u % kParts) * ys + splat_x[u] * xs + iz * zs;
         c[0] += z;
         c[1] += 1.0f;
@@ -243,8 +246,7 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
       v0 = v1;
       continue;
     }
-    const long izlo = static_cast<long>((rmin - zmin) * inv_r + 0.5f) + kPad;
-    const long izhi = static_cast<long>((rmax - zmin) * inv_r + 0.5f) + kPad;
+    const long izlo = splat_z(rmin), izhi = splat_z(rmax);
     // Merge the copies into grid row iy and clear them for the next group.
     float* grow = grid.data() + iy * ys;
     const long len = (izhi - izlo + 1) * zs;
@@ -280,8 +282,7 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
     // The row's depth cells: iz(z) is monotonic in z, so they are iz(min z) .. iz(max z).
     const float rmin = row_lo[v], rmax = row_hi[v];
     if (!(rmin <= rmax)) continue;  // No valid pixel in this row.
-    const long izlo = static_cast<long>((rmin - zmin) * inv_r + kPad);
-    const long izhi = static_cast<long>((rmax - zmin) * inv_r + kPad);
+    const long izlo = slice_z(rmin), izhi = slice_z(rmax);
     const float y = static_cast<float>(v) / sigma_s + kPad;
     const long iy = static_cast<long>(y);
     const float ay = y - static_cast<float>(iy);

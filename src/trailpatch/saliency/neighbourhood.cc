@@ -73,25 +73,17 @@ class CloudSource {
 // depth image is a third of the cloud's bytes.
 class DepthSource {
  public:
-  DepthSource(const DepthImage& depth, const Intrinsics& k)
-      : depth_(depth),
-        ifx_(static_cast<float>(1.0 / k.fx)),
-        ify_(static_cast<float>(1.0 / k.fy)),
-        cx_(static_cast<float>(k.cx)),
-        cy_(static_cast<float>(k.cy)) {}
+  DepthSource(const DepthImage& depth, const Intrinsics& k) : depth_(depth), project_(k) {}
   int width() const { return depth_.width; }
   int height() const { return depth_.height; }
   Eigen::Vector3f at(int u, int v) const {
-    const float z = depth_(u, v);
-    if (std::isnan(z)) return Eigen::Vector3f::Constant(kInvalidDepth);
-    const float yv = (static_cast<float>(v) - cy_) * ify_;
-    return Eigen::Vector3f((static_cast<float>(u) - cx_) * ifx_ * z, yv * z, z);
+    return project_.Point(u, project_.RowFactor(v), depth_(u, v));
   }
   void Prefetch(int u, int v) const { __builtin_prefetch(&depth_(u, v)); }
 
  private:
   const DepthImage& depth_;
-  const float ifx_, ify_, cx_, cy_;
+  const PixelBackProjector project_;
 };
 
 // One search: the window around the start pixel and the memo of which pixels are reachable.
@@ -110,9 +102,8 @@ class Search {
         min_edge_(static_cast<float>(o.min_edge_m)),
         edge_per_z_(static_cast<float>(o.edge_footprints / std::min(k.fx, k.fy))),
         max_gap_(o.max_gap_px),
-        small_table_(std::max(half.x(), half.y()) <= kSmallHalf),
-        table_side_(2 * (small_table_ ? kSmallHalf : kMaxHalf) + 1),
-        table_(PredecessorTableCentre(small_table_)) {
+        table_side_(2 * (std::max(half.x(), half.y()) <= kSmallHalf ? kSmallHalf : kMaxHalf) + 1),
+        table_(PredecessorTableCentre(table_side_ == 2 * kSmallHalf + 1)) {
     u0_ = std::max(0, su_ - half.x());
     u1_ = std::min(cloud.width() - 1, su_ + half.x());
     v0_ = std::max(0, sv_ - half.y());
@@ -198,8 +189,7 @@ class Search {
   const int su_, sv_;
   const float r2_, min_edge_, edge_per_z_;
   const int max_gap_;
-  const bool small_table_;
-  const int table_side_;
+  const int table_side_;  // 2 kSmallHalf + 1 or 2 kMaxHalf + 1.
   const uint8_t* table_;  // Entry of offset 0 (PredecessorTableCentre).
   int u0_ = 0, u1_ = 0, v0_ = 0, v1_ = 0, ww_ = 0;
   std::vector<uint8_t> state_;

@@ -51,18 +51,15 @@ class WindowSizer {
   }
   // The same for kNormalBatch lanes (a loop the compiler vectorises).
   void Halves(const float* z, const float* scale, int* hu, int* hv) const {
-    // Lane()'s operations written as selects over local arrays, so the compiler vectorises them
-    // (with the members in locals and the stores last); the same values as Lane().
+    // Lane()'s arithmetic over local arrays (members in locals, conversions last), so the
+    // compiler vectorises it.
     const float ru = ru_, rv = rv_, cap = cap_, mn = min_;
     float a[kNormalBatch], b[kNormalBatch];
     for (int i = 0; i < kNormalBatch; ++i) {
       const bool ok = z[i] > 0.0f;
       const float inv = scale[i] / (ok ? z[i] : 1.0f);
-      float x = ok ? ru * inv + 0.5f : cap, y = ok ? rv * inv + 0.5f : cap;
-      x = x <= cap ? x : cap;
-      y = y <= cap ? y : cap;
-      a[i] = std::max(x, mn);
-      b[i] = std::max(y, mn);
+      a[i] = Axis(ok, inv, ru, cap, mn);
+      b[i] = Axis(ok, inv, rv, cap, mn);
     }
     for (int i = 0; i < kNormalBatch; ++i) {
       hu[i] = static_cast<int>(a[i]);
@@ -74,14 +71,18 @@ class WindowSizer {
   }
 
  private:
+  // One axis before the conversion to int: r f scale / z + 1/2 (cap without a depth), clamped to
+  // [min, cap] (NaN and inf give cap).
+  static float Axis(bool ok, float inv, float r, float cap, float min) {
+    float x = ok ? r * inv + 0.5f : cap;
+    x = x <= cap ? x : cap;
+    return std::max(x, min);
+  }
   void Lane(float z, float scale, int* hu, int* hv) const {
     const bool ok = z > 0.0f;
     const float inv = scale / (ok ? z : 1.0f);
-    float a = ok ? ru_ * inv + 0.5f : cap_, b = ok ? rv_ * inv + 0.5f : cap_;
-    a = a <= cap_ ? a : cap_;  // Also NaN and inf.
-    b = b <= cap_ ? b : cap_;
-    *hu = static_cast<int>(std::max(a, min_));
-    *hv = static_cast<int>(std::max(b, min_));
+    *hu = static_cast<int>(Axis(ok, inv, ru_, cap_, min_));
+    *hv = static_cast<int>(Axis(ok, inv, rv_, cap_, min_));
   }
   float ru_, rv_, cap_, min_;
   NormalOptions options_;

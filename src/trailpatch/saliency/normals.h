@@ -71,12 +71,11 @@ class IntegralMoments {
 
   // The same in two halves, so a caller can prefetch many windows before reading them: the
   // four table entries of a window (false when the clipped window is empty), then its moments.
-  // Filled by Corners (no initialisers: the hot loop keeps arrays of them on the stack).
   struct WindowCorners {
-    const double* top_left;
-    const double* top_right;
-    const double* bottom_left;
-    const double* bottom_right;
+    const double* top_left = nullptr;
+    const double* top_right = nullptr;
+    const double* bottom_left = nullptr;
+    const double* bottom_right = nullptr;
   };
   bool Corners(int u0, int v0, int u1, int v1, WindowCorners* w) const;
   // Corners of kBatch windows of half sides (hu, hv) around (u, v), as table offsets [doubles]
@@ -95,6 +94,9 @@ class IntegralMoments {
   static int Covariance(const WindowCorners& w, double cov[6]);
 
  private:
+  // The clipped window's four table offsets [doubles] (all 0 when it is empty); 1 if non-empty.
+  int ClippedOffsets(int u0, int v0, int u1, int v1, int64_t* tl, int64_t* tr, int64_t* bl,
+                     int64_t* br) const;
   static constexpr int kChannels = 10;  // 1, x, y, z, xx, xy, xz, yy, yz, zz
   int width_ = 0;
   int height_ = 0;
@@ -139,20 +141,30 @@ TwoScaleNormals EstimateTwoScaleNormals(const IntegralMoments& moments, const Or
                                         const Intrinsics& intrinsics, int u, int v,
                                         const NormalOptions& options);
 
-// Inline: the hot loop of step 7 calls these twice per seed.
-inline bool IntegralMoments::Corners(int u0, int v0, int u1, int v1, WindowCorners* w) const {
+// Inline: the hot loop of step 7 calls these for every window.
+inline int IntegralMoments::ClippedOffsets(int u0, int v0, int u1, int v1, int64_t* tl,
+                                           int64_t* tr, int64_t* bl, int64_t* br) const {
   u0 = std::max(u0, 0);
   v0 = std::max(v0, 0);
   u1 = std::min(u1, width_ - 1);
   v1 = std::min(v1, height_ - 1);
-  if (u0 > u1 || v0 > v1) return false;
-  const size_t stride = size_t(width_ + 1) * kChannels;
-  const double* top = &table_[size_t(v0) * stride];
-  const double* bottom = &table_[size_t(v1 + 1) * stride];
-  w->top_left = top + size_t(u0) * kChannels;
-  w->top_right = top + size_t(u1 + 1) * kChannels;
-  w->bottom_left = bottom + size_t(u0) * kChannels;
-  w->bottom_right = bottom + size_t(u1 + 1) * kChannels;
+  const int good = u0 <= u1 && v0 <= v1;
+  const int64_t stride = int64_t(width_ + 1) * kChannels;
+  const int64_t top = good ? v0 * stride : 0, bottom = good ? (v1 + 1) * stride : 0;
+  const int64_t left = good ? int64_t(u0) * kChannels : 0;
+  const int64_t right = good ? int64_t(u1 + 1) * kChannels : 0;
+  *tl = top + left;
+  *tr = top + right;
+  *bl = bottom + left;
+  *br = bottom + right;
+  return good;
+}
+
+inline bool IntegralMoments::Corners(int u0, int v0, int u1, int v1, WindowCorners* w) const {
+  int64_t tl, tr, bl, br;
+  if (!ClippedOffsets(u0, v0, u1, v1, &tl, &tr, &bl, &br)) return false;
+  const double* t = table_.data();
+  *w = WindowCorners{t + tl, t + tr, t + bl, t + br};
   return true;
 }
 
@@ -160,20 +172,9 @@ template <int kBatch>
 inline void IntegralMoments::CornerOffsets(const int* u, const int* v, const int* hu,
                                            const int* hv, int64_t* tl, int64_t* tr, int64_t* bl,
                                            int64_t* br, int* ok) const {
-  const int64_t stride = int64_t(width_ + 1) * kChannels;
-  for (int i = 0; i < kBatch; ++i) {
-    const int u0 = std::max(u[i] - hu[i], 0), v0 = std::max(v[i] - hv[i], 0);
-    const int u1 = std::min(u[i] + hu[i], width_ - 1), v1 = std::min(v[i] + hv[i], height_ - 1);
-    const int good = u0 <= u1 && v0 <= v1;
-    const int64_t top = good ? v0 * stride : 0, bottom = good ? (v1 + 1) * stride : 0;
-    const int64_t left = good ? int64_t(u0) * kChannels : 0;
-    const int64_t right = good ? int64_t(u1 + 1) * kChannels : 0;
-    tl[i] = top + left;
-    tr[i] = top + right;
-    bl[i] = bottom + left;
-    br[i] = bottom + right;
-    ok[i] = good;
-  }
+  for (int i = 0; i < kBatch; ++i)
+    ok[i] = ClippedOffsets(u[i] - hu[i], v[i] - hv[i], u[i] + hu[i], v[i] + hv[i], &tl[i], &tr[i],
+                           &bl[i], &br[i]);
 }
 
 inline void IntegralMoments::Prefetch(const WindowCorners& w) {

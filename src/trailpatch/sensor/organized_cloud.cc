@@ -8,21 +8,12 @@ void BackProject(const DepthImage& depth, const Intrinsics& k, OrganizedCloud* o
   out->width = depth.width;
   out->height = depth.height;
   out->points.resize(depth.size());
-  const float nan = kInvalidDepth;
-  const float ifx = static_cast<float>(1.0 / k.fx), ify = static_cast<float>(1.0 / k.fy);
-  const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+  const PixelBackProjector project(k);
   for (int v = 0; v < depth.height; ++v) {
     const float* row = &depth.data[size_t(v) * depth.width];
     Eigen::Vector3f* dst = &out->points[size_t(v) * depth.width];
-    const float yv = (static_cast<float>(v) - cy) * ify;
-    for (int u = 0; u < depth.width; ++u) {
-      const float z = row[u];
-      if (std::isnan(z)) {
-        dst[u] = Eigen::Vector3f(nan, nan, nan);
-      } else {
-        dst[u] = Eigen::Vector3f((static_cast<float>(u) - cx) * ifx * z, yv * z, z);
-      }
-    }
+    const float yv = project.RowFactor(v);
+    for (int u = 0; u < depth.width; ++u) dst[u] = project.Point(u, yv, row[u]);
   }
 }
 
