@@ -270,10 +270,10 @@ TEST(Saliency, AReusedResultIsOverwrittenInFull) {
   EXPECT_GT(fresh.counts.removed_dong, 0);  // 40 deg of slope: steeper than phi_g = 35 deg.
 }
 
-// ComputeSaliency's batched windows (corner offsets for 16 lanes at once) against the
-// one-window path (EstimateTwoScaleNormals, IntegralMoments::Corners), bit for bit, over every
-// pixel of D: with an ROI of 100 m every valid pixel is a seed, the image borders clip windows,
-// and dropouts leave some windows too sparse for a normal.
+// ComputeSaliency's batched windows (corner offsets for 16 lanes, covariances 4 lanes at a time)
+// against the one-window path (EstimateTwoScaleNormals, IntegralMoments::WindowCovariance), bit
+// for bit, over every pixel of D: with an ROI of 100 m every valid pixel is a seed, the image
+// borders clip windows, and dropouts leave some windows too sparse for a normal.
 TEST(Saliency, BatchedWindowsAreTheSingleWindowPathBitForBit) {
   Rng rng(test::BaseSeed(), 38);
   DepthImage d = TiltedGround(10, 0.003, &rng);

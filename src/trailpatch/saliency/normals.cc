@@ -38,8 +38,9 @@ void IntegralMoments::Build(const OrganizedCloud& cloud) {
   width_ = cloud.width;
   height_ = cloud.height;
   const size_t stride = size_t(width_ + 1) * kChannels;
-  table_.resize(size_t(height_ + 1) * stride);
+  table_.resize(size_t(height_ + 1) * stride + 2);
   std::fill(table_.begin(), table_.begin() + stride, 0.0);
+  table_.end()[-1] = table_.end()[-2] = 0.0;
 
   // Origin: mean of a sparse lattice of valid points. Any point near the data would do; it only
   // keeps the sums small so that window differences keep their digits.

@@ -69,29 +69,18 @@ class IntegralMoments {
   // Same, raw: valid count and the 6 central second moments (xx xy xz yy yz zz, divided by count).
   int WindowCovariance(int u0, int v0, int u1, int v1, double cov[6]) const;
 
-  // The same in two halves, so a caller can prefetch many windows before reading them: the
-  // four table entries of a window (false when the clipped window is empty), then its moments.
-  struct WindowCorners {
-    const double* top_left = nullptr;
-    const double* top_right = nullptr;
-    const double* bottom_left = nullptr;
-    const double* bottom_right = nullptr;
-  };
-  bool Corners(int u0, int v0, int u1, int v1, WindowCorners* w) const;
-  // Corners of kBatch windows of half sides (hu, hv) around (u, v), as table offsets [doubles]
-  // from data(); ok[i] = 0 where the clipped window is empty (its offsets are then 0). Loops
-  // over the lanes that the compiler vectorises; the same windows as Corners.
+  // Corners of kBatch windows of half sides (hu, hv) around (u, v), as table offsets [doubles];
+  // ok[i] = 0 where the clipped window is empty (its offsets are then 0). Loops over the lanes
+  // that the compiler vectorises; the same clipping as WindowCovariance.
   template <int kBatch>
   void CornerOffsets(const int* u, const int* v, const int* hu, const int* hv, int64_t* tl,
                      int64_t* tr, int64_t* bl, int64_t* br, int* ok) const;
-  const double* data() const { return table_.data(); }
-  // The moments of the window whose corners are at these offsets (as Covariance).
-  int Covariance(int64_t tl, int64_t tr, int64_t bl, int64_t br, double cov[6]) const {
-    const double* t = table_.data();
-    return Covariance(WindowCorners{t + tl, t + tr, t + bl, t + br}, cov);
-  }
-  static void Prefetch(const WindowCorners& w);
-  static int Covariance(const WindowCorners& w, double cov[6]);
+  // Four windows at once by their corner offsets (CornerOffsets; all 0 for an empty window):
+  // count[k], and the covariance rounded to float in xx[k] .. zz[k] (the identity where the
+  // count is 0): bit for bit WindowCovariance lane by lane, but vectorised across the lanes.
+  void Covariances4(const int64_t* tl, const int64_t* tr, const int64_t* bl, const int64_t* br,
+                    int* count, float* xx, float* xy, float* xz, float* yy, float* yz,
+                    float* zz) const;
 
  private:
   // The clipped window's four table offsets [doubles] (all 0 when it is empty); 1 if non-empty.
@@ -101,7 +90,9 @@ class IntegralMoments {
   int width_ = 0;
   int height_ = 0;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();  // [m] Subtracted from every point.
-  std::vector<double> table_;  // (height_ + 1) x (width_ + 1) x kChannels; row/column 0 are zero.
+  // (height_ + 1) x (width_ + 1) x kChannels, row/column 0 zero, then 2 doubles of padding (zero)
+  // so that Covariances4 may read each entry as three runs of four.
+  std::vector<double> table_;
 };
 
 struct NormalEstimate {
@@ -160,14 +151,6 @@ inline int IntegralMoments::ClippedOffsets(int u0, int v0, int u1, int v1, int64
   return good;
 }
 
-inline bool IntegralMoments::Corners(int u0, int v0, int u1, int v1, WindowCorners* w) const {
-  int64_t tl, tr, bl, br;
-  if (!ClippedOffsets(u0, v0, u1, v1, &tl, &tr, &bl, &br)) return false;
-  const double* t = table_.data();
-  *w = WindowCorners{t + tl, t + tr, t + bl, t + br};
-  return true;
-}
-
 template <int kBatch>
 inline void IntegralMoments::CornerOffsets(const int* u, const int* v, const int* hu,
                                            const int* hv, int64_t* tl, int64_t* tr, int64_t* bl,
@@ -177,17 +160,84 @@ inline void IntegralMoments::CornerOffsets(const int* u, const int* v, const int
                            &bl[i], &br[i]);
 }
 
-inline void IntegralMoments::Prefetch(const WindowCorners& w) {
-  for (const double* p : {w.top_left, w.top_right, w.bottom_left, w.bottom_right}) {
-    __builtin_prefetch(p);
-    __builtin_prefetch(p + kChannels - 1);  // An entry (80 bytes) may span two cache lines.
-  }
+namespace internal {
+// GCC vectors: AVX2 registers in an AVX2 clone, pairs of SSE2 registers otherwise.
+typedef double Double4 __attribute__((vector_size(32)));
+typedef int64_t Mask4 __attribute__((vector_size(32)));
+typedef int Int4 __attribute__((vector_size(16)));
+typedef float Float4 __attribute__((vector_size(16)));
+// (Pointers rather than vector values in these signatures: by value, their ABI would depend on
+// whether AVX is enabled.)
+inline void Diff4(const double* tl, const double* tr, const double* bl, const double* br,
+                  Double4* s) {  // (br - tr) - (bl - tl)
+  Double4 a, b, c, d;
+  __builtin_memcpy(&a, tl, sizeof a);
+  __builtin_memcpy(&b, tr, sizeof b);
+  __builtin_memcpy(&c, bl, sizeof c);
+  __builtin_memcpy(&d, br, sizeof d);
+  *s = (d - b) - (c - a);
+}
+// Rows r[0..3] of a 4x4 matrix to its columns c[0..3].
+inline void Transpose4(const Double4* r, Double4* c) {
+  const Double4 t0 = __builtin_shuffle(r[0], r[1], Mask4{0, 4, 2, 6});
+  const Double4 t1 = __builtin_shuffle(r[0], r[1], Mask4{1, 5, 3, 7});
+  const Double4 t2 = __builtin_shuffle(r[2], r[3], Mask4{0, 4, 2, 6});
+  const Double4 t3 = __builtin_shuffle(r[2], r[3], Mask4{1, 5, 3, 7});
+  c[0] = __builtin_shuffle(t0, t2, Mask4{0, 1, 4, 5});
+  c[1] = __builtin_shuffle(t1, t3, Mask4{0, 1, 4, 5});
+  c[2] = __builtin_shuffle(t0, t2, Mask4{2, 3, 6, 7});
+  c[3] = __builtin_shuffle(t1, t3, Mask4{2, 3, 6, 7});
+}
+}  // namespace internal
+
+// Always inlined, so that it is compiled for the caller's target (MeasureBatch's AVX2 clone).
+__attribute__((always_inline)) inline void IntegralMoments::Covariances4(
+    const int64_t* tl, const int64_t* tr, const int64_t* bl, const int64_t* br, int* count,
+    float* xx, float* xy, float* xz, float* yy, float* yz, float* zz) const {
+  using internal::Double4;
+  // Each lane's window sums (br - tr) - (bl - tl) as three runs of four channels: 0-3, 4-7 and
+  // 8-11 (10 and 11 belong to the next entry, or to the padding, and are dropped).
+  Double4 rows[3][4];
+  const double* t = table_.data();
+  for (int k = 0; k < 4; ++k)
+    for (int run = 0; run < 3; ++run)
+      internal::Diff4(t + tl[k] + 4 * run, t + tr[k] + 4 * run, t + bl[k] + 4 * run,
+                      t + br[k] + 4 * run, &rows[run][k]);
+  // Channels across the lanes.
+  Double4 ch[12];
+  for (int run = 0; run < 3; ++run) internal::Transpose4(rows[run], ch + 4 * run);
+  const Double4 &n = ch[0], &sx = ch[1], &sy = ch[2], &sz = ch[3], &sxx = ch[4], &sxy = ch[5],
+                &sxz = ch[6], &syy = ch[7], &syz = ch[8], &szz = ch[9];
+  // Covariance()'s arithmetic in each lane.
+  const internal::Int4 ni = __builtin_convertvector(n + 0.5, internal::Int4);
+  const Double4 nd = __builtin_convertvector(ni, Double4);
+  const internal::Mask4 any = nd > 0.0;
+  const Double4 one = {1.0, 1.0, 1.0, 1.0}, zero = {0.0, 0.0, 0.0, 0.0};
+  const Double4 inv = one / (any ? nd : one);
+  const Double4 mx = sx * inv, my = sy * inv, mz = sz * inv;
+  for (int k = 0; k < 4; ++k) count[k] = ni[k] > 0 ? ni[k] : 0;
+  using internal::Float4;
+  const Float4 cxx = __builtin_convertvector(any ? sxx * inv - mx * mx : one, Float4);
+  const Float4 cxy = __builtin_convertvector(any ? sxy * inv - mx * my : zero, Float4);
+  const Float4 cxz = __builtin_convertvector(any ? sxz * inv - mx * mz : zero, Float4);
+  const Float4 cyy = __builtin_convertvector(any ? syy * inv - my * my : one, Float4);
+  const Float4 cyz = __builtin_convertvector(any ? syz * inv - my * mz : zero, Float4);
+  const Float4 czz = __builtin_convertvector(any ? szz * inv - mz * mz : one, Float4);
+  __builtin_memcpy(xx, &cxx, sizeof cxx);
+  __builtin_memcpy(xy, &cxy, sizeof cxy);
+  __builtin_memcpy(xz, &cxz, sizeof cxz);
+  __builtin_memcpy(yy, &cyy, sizeof cyy);
+  __builtin_memcpy(yz, &cyz, sizeof cyz);
+  __builtin_memcpy(zz, &czz, sizeof czz);
 }
 
-inline int IntegralMoments::Covariance(const WindowCorners& w, double cov[6]) {
+inline int IntegralMoments::WindowCovariance(int u0, int v0, int u1, int v1, double cov[6]) const {
+  int64_t tl, tr, bl, br;
+  if (!ClippedOffsets(u0, v0, u1, v1, &tl, &tr, &bl, &br)) return 0;
   using Entry = Eigen::Array<double, kChannels, 1>;
-  const Entry s = (Eigen::Map<const Entry>(w.bottom_right) - Eigen::Map<const Entry>(w.top_right)) -
-                  (Eigen::Map<const Entry>(w.bottom_left) - Eigen::Map<const Entry>(w.top_left));
+  const double* t = table_.data();
+  const Entry s = (Eigen::Map<const Entry>(t + br) - Eigen::Map<const Entry>(t + tr)) -
+                  (Eigen::Map<const Entry>(t + bl) - Eigen::Map<const Entry>(t + tl));
   const int count = static_cast<int>(s[0] + 0.5);
   if (count <= 0) return 0;
   const double inv = 1.0 / count;
@@ -199,11 +249,6 @@ inline int IntegralMoments::Covariance(const WindowCorners& w, double cov[6]) {
   cov[4] = s[8] * inv - my * mz;
   cov[5] = s[9] * inv - mz * mz;
   return count;
-}
-
-inline int IntegralMoments::WindowCovariance(int u0, int v0, int u1, int v1, double cov[6]) const {
-  WindowCorners w;
-  return Corners(u0, v0, u1, v1, &w) ? Covariance(w, cov) : 0;
 }
 
 }  // namespace trailpatch

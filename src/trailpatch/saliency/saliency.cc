@@ -60,12 +60,17 @@ void MeasureBatch(const IntegralMoments& moments, const internal::WindowSizer& s
   moments.CornerOffsets<kLanes>(pu, pv, hu, hv, tl, tr, bl, br, enough);
   for (int lane = n; lane < kSeedsPerBatch; ++lane) enough[lane] = enough[lane + kSeedsPerBatch] = 0;
   internal::NormalBatch b;
+  int count[kLanes];
+  for (int g = 0; g < kLanes; g += 4)
+    moments.Covariances4(tl + g, tr + g, bl + g, br + g, count + g, b.cxx + g, b.cxy + g,
+                         b.cxz + g, b.cyy + g, b.cyz + g, b.czz + g);
   for (int lane = 0; lane < kLanes; ++lane) {
     const int j = lane % kSeedsPerBatch;
-    double cov[6] = {1, 0, 0, 1, 0, 1};  // Identity for lanes without a window (ignored).
-    if (enough[lane])
-      enough[lane] = moments.Covariance(tl[lane], tr[lane], bl[lane], br[lane], cov) >= needed[lane];
-    internal::SetLane(&b, lane, cov, j < n ? seeds[j].point : Eigen::Vector3f(0, 0, 1));
+    enough[lane] = enough[lane] && count[lane] >= needed[lane];
+    const Eigen::Vector3f& p = seeds[j < n ? j : 0].point;
+    b.px[lane] = j < n ? p.x() : 0.0f;
+    b.py[lane] = j < n ? p.y() : 0.0f;
+    b.pz[lane] = j < n ? p.z() : 1.0f;
   }
   internal::SolveNormalBatch(&b);
   // Steps 8-9 on all lanes at once (vectorisable), then the records.
