@@ -55,41 +55,49 @@ void IntegralMoments::Build(const OrganizedCloud& cloud) {
       }
     }
   origin_ = n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d::Zero();
-  const double ox = origin_.x(), oy = origin_.y(), oz = origin_.z();
 
-  for (int v = 0; v < height_; ++v) {
-    const double* prev = &table_[size_t(v) * stride];
-    double* cur = &table_[size_t(v + 1) * stride];
+  IntegrateRows(cloud.points.data(), width_, height_, origin_, table_.data());
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))  // As SolveNormalBatch: same results.
+#endif
+void IntegralMoments::IntegrateRows(const Eigen::Vector3f* points, int width, int height,
+                                    const Eigen::Vector3d& origin, double* table) {
+  using internal::Double4;
+  const double ox = origin.x(), oy = origin.y(), oz = origin.z();
+  const size_t stride = size_t(width + 1) * kChannels;
+  const Double4 zero = {0.0, 0.0, 0.0, 0.0};
+  for (int v = 0; v < height; ++v) {
+    const double* prev = table + size_t(v) * stride;
+    double* cur = table + size_t(v + 1) * stride;
     std::fill(cur, cur + kChannels, 0.0);
-    const Eigen::Vector3f* row = &cloud.points[size_t(v) * width_];
-    double r0 = 0, r1 = 0, r2 = 0, r3 = 0, r4 = 0, r5 = 0, r6 = 0, r7 = 0, r8 = 0, r9 = 0;
-    for (int u = 0; u < width_; ++u) {
+    const Eigen::Vector3f* row = points + size_t(v) * width;
+    // The row's running sums of channels 0-3, 4-7 and 8-9 (lanes 2 and 3 of the last stay 0).
+    Double4 ra = zero, rb = zero, rc = zero;
+    for (int u = 0; u < width; ++u) {
       const Eigen::Vector3f& p = row[u];
       if (ValidPoint(p)) {
         const double x = double(p.x()) - ox, y = double(p.y()) - oy, z = double(p.z()) - oz;
-        r0 += 1.0;
-        r1 += x;
-        r2 += y;
-        r3 += z;
-        r4 += x * x;
-        r5 += x * y;
-        r6 += x * z;
-        r7 += y * y;
-        r8 += y * z;
-        r9 += z * z;
+        ra += Double4{1.0, x, y, z};
+        rb += Double4{x * x, x * y, x * z, y * y};
+        rc += Double4{y * z, z * z, 0.0, 0.0};
       }
+      // The entry is the one above plus the row's sums. Its last run of four also writes the
+      // next entry's channels 0 and 1 (the row above's, plus 0): the next entry, the next row's
+      // column 0 or the table's padding, all written after or zero.
       const double* a = prev + size_t(u + 1) * kChannels;
       double* c = cur + size_t(u + 1) * kChannels;
-      c[0] = a[0] + r0;
-      c[1] = a[1] + r1;
-      c[2] = a[2] + r2;
-      c[3] = a[3] + r3;
-      c[4] = a[4] + r4;
-      c[5] = a[5] + r5;
-      c[6] = a[6] + r6;
-      c[7] = a[7] + r7;
-      c[8] = a[8] + r8;
-      c[9] = a[9] + r9;
+      Double4 a0, a1, a2;
+      __builtin_memcpy(&a0, a, sizeof a0);
+      __builtin_memcpy(&a1, a + 4, sizeof a1);
+      __builtin_memcpy(&a2, a + 8, sizeof a2);
+      a0 += ra;
+      a1 += rb;
+      a2 += rc;
+      __builtin_memcpy(c, &a0, sizeof a0);
+      __builtin_memcpy(c + 4, &a1, sizeof a1);
+      __builtin_memcpy(c + 8, &a2, sizeof a2);
     }
   }
 }

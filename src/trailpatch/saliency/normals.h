@@ -86,6 +86,9 @@ class IntegralMoments {
   // The clipped window's four table offsets [doubles] (all 0 when it is empty); 1 if non-empty.
   int ClippedOffsets(int u0, int v0, int u1, int v1, int64_t* tl, int64_t* tr, int64_t* bl,
                      int64_t* br) const;
+  // Build's sweep: table rows 1..height from row 0 (zero), as four-wide vectors.
+  static void IntegrateRows(const Eigen::Vector3f* points, int width, int height,
+                            const Eigen::Vector3d& origin, double* table);
   static constexpr int kChannels = 10;  // 1, x, y, z, xx, xy, xz, yy, yz, zz
   int width_ = 0;
   int height_ = 0;
