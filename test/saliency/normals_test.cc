@@ -240,6 +240,37 @@ TEST(Normals, SparseOrDegenerateWindowsGiveNoNormal) {
   EXPECT_EQ(MinValidPoints(120, o), 30);
 }
 
+// The batched window sizes of the hot loop (WindowSizer) against the one-window functions
+// (HalfWindowPx, MinValidPoints), lane by lane, over depths from 0.1 to 20 m (and none), several
+// valid fractions and unequal focal lengths.
+TEST(WindowSizer, BatchesAreTheOneWindowFunctions) {
+  Rng rng(test::BaseSeed(), 39);
+  Intrinsics k = kDown;
+  k.fy = 250.0;  // hu != hv
+  for (double fraction : {0.0, 0.1, 0.25, 1.0 / 3.0, 0.5, 1.0}) {
+    NormalOptions o;
+    o.min_valid_fraction = fraction;
+    const internal::WindowSizer sizer(k, o);
+    for (int trial = 0; trial < 200; ++trial) {
+      float z[internal::kNormalBatch], scale[internal::kNormalBatch];
+      for (int i = 0; i < internal::kNormalBatch; ++i) {
+        z[i] = i == 3 ? std::numeric_limits<float>::quiet_NaN()
+                      : static_cast<float>(std::pow(10.0, rng.Uniform(-1, 1.3)));
+        scale[i] = i % 2 ? 1.0f : 0.5f;
+      }
+      int hu[internal::kNormalBatch], hv[internal::kNormalBatch], needed[internal::kNormalBatch];
+      sizer.Halves(z, scale, hu, hv);
+      sizer.Needed(hu, hv, needed);
+      for (int i = 0; i < internal::kNormalBatch; ++i) {
+        const Eigen::Vector2i h = HalfWindowPx(z[i], scale[i], k, o);
+        ASSERT_EQ(hu[i], h.x()) << z[i];
+        ASSERT_EQ(hv[i], h.y()) << z[i];
+        ASSERT_EQ(needed[i], MinValidPoints((2 * hu[i] + 1) * (2 * hv[i] + 1), o)) << z[i];
+      }
+    }
+  }
+}
+
 // Our normals vs PCL's on the same cloud with the same fixed (odd) window W = 2h + 1; PCL also
 // shrinks windows near depth changes and blanks the border, so compare where both are valid.
 std::vector<double> AnglesVsPcl(const OrganizedCloud& cloud, int half) {

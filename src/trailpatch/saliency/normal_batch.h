@@ -29,8 +29,9 @@ namespace trailpatch::internal {
 
 constexpr int kNormalBatch = 16;
 
-// HalfWindowPx and MinValidPoints with their constants precomputed (the hot loop needs both twice
-// per seed; HalfWindowPx itself goes through Half(), so the two always agree).
+// HalfWindowPx and MinValidPoints with their constants precomputed, for kNormalBatch lanes at once
+// (the hot loop needs both twice per seed; HalfWindowPx itself goes through Half(), so the two
+// always agree).
 class WindowSizer {
  public:
   WindowSizer(const Intrinsics& k, const NormalOptions& o)
@@ -38,11 +39,7 @@ class WindowSizer {
         rv_(static_cast<float>(o.radius_m * (o.focal_px > 0 ? o.focal_px : k.fy))),
         cap_(static_cast<float>(std::max(k.width, k.height))),
         min_(static_cast<float>(o.min_half_window_px)),
-        options_(o) {
-    const int cap = std::max(k.width, k.height);
-    square_.resize(size_t(cap) + 1);
-    for (int h = 0; h <= cap; ++h) square_[h] = MinValidPoints((2 * h + 1) * (2 * h + 1), o);
-  }
+        options_(o) {}
   // floor(scale r f / z + 1/2) per axis in float, clamped to [min_half_window_px, max(w, h)].
   Eigen::Vector2i Half(float z, float scale) const {
     int hu, hv;
@@ -66,8 +63,15 @@ class WindowSizer {
       hv[i] = static_cast<int>(b[i]);
     }
   }
-  int Needed(int hu, int hv) const {
-    return hu == hv ? square_[hu] : MinValidPoints((2 * hu + 1) * (2 * hv + 1), options_);
+  // MinValidPoints of the lanes' windows (its arithmetic, lane by lane, vectorisable).
+  void Needed(const int* hu, const int* hv, int* needed) const {
+    const double fraction = options_.min_valid_fraction;
+    const int least = options_.min_valid_points;
+    for (int i = 0; i < kNormalBatch; ++i) {
+      const double need = fraction * ((2 * hu[i] + 1) * (2 * hv[i] + 1)) - 1e-9;
+      const int n = static_cast<int>(need);
+      needed[i] = std::max(least, n + (need > n));
+    }
   }
 
  private:
@@ -86,7 +90,6 @@ class WindowSizer {
   }
   float ru_, rv_, cap_, min_;
   NormalOptions options_;
-  std::vector<int> square_;  // MinValidPoints of the (2h + 1)^2 window, h = 0..max(w, h).
 };
 
 constexpr int kRootIterations = 3;

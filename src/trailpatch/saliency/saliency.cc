@@ -29,94 +29,113 @@ void CheckInputs(const OrganizedCloud& cloud, const Intrinsics& k, const Salienc
 
 constexpr int kSeedsPerBatch = internal::kNormalBatch / 2;  // Lanes: N of seed j, then N_s.
 
-// Steps 7-9 for seeds[0, n), n <= kSeedsPerBatch, whose pixel and point are set: fills their
-// measures and fate (kKept if they pass). cos_don / cos_dong are the thresholds' cosines.
+// Up to kSeedsPerBatch step-6 seeds waiting for steps 7-9, as a structure of arrays: pixel of D,
+// point, squared distance to f.
+struct SeedBatch {
+  int n = 0;
+  int u[kSeedsPerBatch], v[kSeedsPerBatch];
+  float x[kSeedsPerBatch], y[kSeedsPerBatch], z[kSeedsPerBatch], d2[kSeedsPerBatch];
+  void Add(int pu, int pv, const Eigen::Vector3f& p, float pd2) {
+    u[n] = pu;
+    v[n] = pv;
+    x[n] = p.x();
+    y[n] = p.y();
+    z[n] = p.z();
+    d2[n] = pd2;
+    ++n;
+  }
+};
+
+// What steps 7-9 need besides the batch.
+struct MeasureContext {
+  const IntegralMoments* moments;
+  const internal::WindowSizer* sizer;
+  Eigen::Vector3f up;  // -g
+  float cos_don, cos_dong;
+  int downsample_factor;
+};
+
+// Steps 7-9 for the batch's seeds: writes their records, complete, to out[0, n) and returns
+// how many of them went to each fate (indexed by SeedFate). The lanes past n (a short batch)
+// repeat seed 0 and are dropped.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))  // As SolveNormalBatch: same results.
 #endif
-void MeasureBatch(const IntegralMoments& moments, const internal::WindowSizer& sizer,
-                  const SaliencyOptions& o, const Eigen::Vector3f& up, float cos_don,
-                  float cos_dong, Seed* seeds, int n, SaliencyCounts* counts = nullptr,
-                  std::vector<int>* kept = nullptr, int first_index = 0) {
+void MeasureBatch(const MeasureContext& c, SeedBatch* batch, Seed* out) {
   constexpr int kLanes = internal::kNormalBatch;
+  const int n = batch->n;
+  for (int j = n; j < kSeedsPerBatch; ++j) {
+    batch->u[j] = batch->u[0];
+    batch->v[j] = batch->v[0];
+    batch->x[j] = batch->x[0];
+    batch->y[j] = batch->y[0];
+    batch->z[j] = batch->z[0];
+    batch->d2[j] = batch->d2[0];
+  }
   // Step 7: N (window 2 r f / Z) in lane j, N_s (r f / Z) in lane j + 8. Each phase is a loop
   // over the lanes so their dependency chains (divide, round, multiply) overlap.
   float z[kLanes], scale[kLanes];
-  for (int lane = 0; lane < kLanes; ++lane) {
-    const int j = lane % kSeedsPerBatch;
-    z[lane] = j < n ? seeds[j].point.z() : 1.0f;
-    scale[lane] = lane < kSeedsPerBatch ? 1.0f : 0.5f;
-  }
-  int hu[kLanes], hv[kLanes], needed[kLanes], enough[kLanes];
-  sizer.Halves(z, scale, hu, hv);
-  for (int lane = 0; lane < kLanes; ++lane) needed[lane] = sizer.Needed(hu[lane], hv[lane]);
   int pu[kLanes], pv[kLanes];
   for (int lane = 0; lane < kLanes; ++lane) {
     const int j = lane % kSeedsPerBatch;
-    pu[lane] = seeds[j < n ? j : 0].pixel.x();
-    pv[lane] = seeds[j < n ? j : 0].pixel.y();
+    z[lane] = batch->z[j];
+    scale[lane] = lane < kSeedsPerBatch ? 1.0f : 0.5f;
+    pu[lane] = batch->u[j];
+    pv[lane] = batch->v[j];
   }
+  int hu[kLanes], hv[kLanes], needed[kLanes], enough[kLanes];
+  c.sizer->Halves(z, scale, hu, hv);
+  c.sizer->Needed(hu, hv, needed);
   int64_t tl[kLanes], tr[kLanes], bl[kLanes], br[kLanes];
-  moments.CornerOffsets<kLanes>(pu, pv, hu, hv, tl, tr, bl, br, enough);
-  for (int lane = n; lane < kSeedsPerBatch; ++lane) enough[lane] = enough[lane + kSeedsPerBatch] = 0;
+  c.moments->CornerOffsets<kLanes>(pu, pv, hu, hv, tl, tr, bl, br, enough);
   internal::NormalBatch b;
   int count[kLanes];
   for (int g = 0; g < kLanes; g += 4)
-    moments.Covariances4(tl + g, tr + g, bl + g, br + g, count + g, b.cxx + g, b.cxy + g,
-                         b.cxz + g, b.cyy + g, b.cyz + g, b.czz + g);
+    c.moments->Covariances4(tl + g, tr + g, bl + g, br + g, count + g, b.cxx + g, b.cxy + g,
+                            b.cxz + g, b.cyy + g, b.cyz + g, b.czz + g);
   for (int lane = 0; lane < kLanes; ++lane) {
     const int j = lane % kSeedsPerBatch;
-    enough[lane] = enough[lane] && count[lane] >= needed[lane];
-    const Eigen::Vector3f& p = seeds[j < n ? j : 0].point;
-    b.px[lane] = j < n ? p.x() : 0.0f;
-    b.py[lane] = j < n ? p.y() : 0.0f;
-    b.pz[lane] = j < n ? p.z() : 1.0f;
+    enough[lane] = enough[lane] & (count[lane] >= needed[lane]);
+    b.px[lane] = batch->x[j];
+    b.py[lane] = batch->y[j];
+    b.pz[lane] = batch->z[j];
   }
   internal::SolveNormalBatch(&b);
   // Steps 8-9 on all lanes at once (vectorisable), then the records.
   float dot_don[kSeedsPerBatch], dot_dong[kSeedsPerBatch], don[kSeedsPerBatch],
-      dong[kSeedsPerBatch];
+      dong[kSeedsPerBatch], dist[kSeedsPerBatch];
   for (int j = 0; j < kSeedsPerBatch; ++j) {
     const int f = j + kSeedsPerBatch;
-    dot_dong[j] = b.nx[j] * up.x() + b.ny[j] * up.y() + b.nz[j] * up.z();    // -N . g
-    dot_don[j] = b.nx[j] * b.nx[f] + b.ny[j] * b.ny[f] + b.nz[j] * b.nz[f];  // N . N_s
+    dot_dong[j] = b.nx[j] * c.up.x() + b.ny[j] * c.up.y() + b.nz[j] * c.up.z();  // -N . g
+    dot_don[j] = b.nx[j] * b.nx[f] + b.ny[j] * b.ny[f] + b.nz[j] * b.nz[f];      // N . N_s
     dong[j] = internal::AcosFast(dot_dong[j]) * static_cast<float>(kDegPerRad);
     don[j] = internal::AcosFast(dot_don[j]) * static_cast<float>(kDegPerRad);
+    dist[j] = std::sqrt(batch->d2[j]);
   }
+  const float nan = Seed::kNaN;
   for (int j = 0; j < n; ++j) {
-    Seed& s = seeds[j];
+    Seed& s = out[j];
     const int f = j + kSeedsPerBatch;
     const bool has_n = enough[j] && b.ok[j], has_ns = enough[f] && b.ok[f];
-    if (has_n) {
-      s.normal = Eigen::Vector3f(b.nx[j], b.ny[j], b.nz[j]);
-      s.dong_deg = dong[j];
-    }
-    if (has_ns) s.normal_small = Eigen::Vector3f(b.nx[f], b.ny[f], b.nz[f]);
-    if (has_n && has_ns) s.don_deg = don[j];
+    s.pixel = Eigen::Vector2i(batch->u[j], batch->v[j]);
+    s.pixel_full = FullResolutionPixel(batch->u[j], batch->v[j], c.downsample_factor);
+    s.point = Eigen::Vector3f(batch->x[j], batch->y[j], batch->z[j]);
+    s.fixation_distance_m = dist[j];
+    s.normal = has_n ? Eigen::Vector3f(b.nx[j], b.ny[j], b.nz[j]) : Eigen::Vector3f::Constant(nan);
+    s.dong_deg = has_n ? dong[j] : nan;
+    s.normal_small =
+        has_ns ? Eigen::Vector3f(b.nx[f], b.ny[f], b.nz[f]) : Eigen::Vector3f::Constant(nan);
+    s.don_deg = has_n && has_ns ? don[j] : nan;
     if (!has_n || !has_ns)
       s.fate = SeedFate::kNoNormal;  // Step 7.
-    else if (dot_don[j] < cos_don)
+    else if (dot_don[j] < c.cos_don)
       s.fate = SeedFate::kDon;  // Step 8: N^T N_s < cos(phi_d).
-    else if (dot_dong[j] < cos_dong)
+    else if (dot_dong[j] < c.cos_dong)
       s.fate = SeedFate::kDong;  // Step 9: -N^T g < cos(phi_g).
     else
       s.fate = SeedFate::kKept;
-    if (!counts) continue;
-    switch (s.fate) {
-      case SeedFate::kNoNormal:
-        ++counts->no_normal;
-        break;
-      case SeedFate::kDon:
-        ++counts->removed_don;
-        break;
-      case SeedFate::kDong:
-        ++counts->removed_dong;
-        break;
-      default:
-        ++counts->kept;
-        kept->push_back(first_index + j);
-    }
   }
+  batch->n = 0;
 }
 
 }  // namespace
@@ -210,34 +229,50 @@ void ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsics& k,
   const float roi2 = static_cast<float>(o.fixation.roi_radius_m * o.fixation.roi_radius_m);
   const float cos_don = static_cast<float>(std::cos(o.don_max_deg / kDegPerRad));
   const float cos_dong = static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad));
-  SaliencyCounts& c = r.counts;
   // Step 6: the seeds in raster order, and steps 7-9 on each batch of kSeedsPerBatch while it is
   // in cache. (A reused *out keeps its capacity, so this rarely reallocates.)
   const internal::WindowSizer sizer(k, o.normals);
-  size_t measured = 0;
-  for (int v = 0; v < down_cloud.height; ++v)
+  const MeasureContext context{&moments, &sizer, up, cos_don, cos_dong, o.downsample_factor};
+  SeedBatch batch;
+  int valid = 0;
+  auto flush = [&] {
+    const size_t first = r.seeds.size();
+    r.seeds.resize(first + batch.n);
+    MeasureBatch(context, &batch, &r.seeds[first]);
+  };
+  for (int v = 0; v < down_cloud.height; ++v) {
+    const Eigen::Vector3f* row = &down_cloud.points[size_t(v) * down_cloud.width];
     for (int u = 0; u < down_cloud.width; ++u) {
-      const Eigen::Vector3f& p = down_cloud.at(u, v);
+      const Eigen::Vector3f& p = row[u];
       if (!ValidPoint(p)) continue;
-      ++c.valid_points;
+      ++valid;
       const float d2 = (p - f).squaredNorm();
       if (d2 > roi2) continue;
-      Seed& s = r.seeds.emplace_back();
-      s.pixel = Eigen::Vector2i(u, v);
-      s.pixel_full = FullResolutionPixel(u, v, o.downsample_factor);
-      s.point = p;
-      s.fixation_distance_m = std::sqrt(d2);
-      if (r.seeds.size() - measured == kSeedsPerBatch) {
-        MeasureBatch(moments, sizer, o, up, cos_don, cos_dong, &r.seeds[measured], kSeedsPerBatch,
-                     &c, &r.kept, static_cast<int>(measured));
-        measured = r.seeds.size();
-      }
+      batch.Add(u, v, p, d2);
+      if (batch.n == kSeedsPerBatch) flush();
     }
-  if (measured < r.seeds.size())
-    MeasureBatch(moments, sizer, o, up, cos_don, cos_dong, &r.seeds[measured],
-                 static_cast<int>(r.seeds.size() - measured), &c, &r.kept,
-                 static_cast<int>(measured));
+  }
+  if (batch.n > 0) flush();
+  // The tally, and the kept seeds' indices.
+  SaliencyCounts& c = r.counts;
+  c.valid_points = valid;
   c.roi_seeds = static_cast<int>(r.seeds.size());
+  for (size_t i = 0; i < r.seeds.size(); ++i) {
+    switch (r.seeds[i].fate) {
+      case SeedFate::kNoNormal:
+        ++c.no_normal;
+        break;
+      case SeedFate::kDon:
+        ++c.removed_don;
+        break;
+      case SeedFate::kDong:
+        ++c.removed_dong;
+        break;
+      default:
+        ++c.kept;
+        r.kept.push_back(static_cast<int>(i));
+    }
+  }
 }
 
 Seed EvaluatePixel(const OrganizedCloud& down_cloud, const Intrinsics& k,
@@ -260,12 +295,14 @@ Seed EvaluatePixel(const OrganizedCloud& down_cloud, const Intrinsics& k,
     s.fate = SeedFate::kNoPoint;
     return s;
   }
-  s.point = p;
-  s.fixation_distance_m = (p - f).norm();
   const float cos_don = static_cast<float>(std::cos(o.don_max_deg / kDegPerRad));
   const float cos_dong = static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad));
-  MeasureBatch(moments, internal::WindowSizer(k, o.normals), o, (-g).cast<float>(), cos_don,
-               cos_dong, &s, 1);
+  const internal::WindowSizer sizer(k, o.normals);
+  SeedBatch batch;
+  batch.Add(u, v, p, (p - f).squaredNorm());
+  MeasureBatch(MeasureContext{&moments, &sizer, (-g).cast<float>(), cos_don, cos_dong,
+                              o.downsample_factor},
+               &batch, &s);
   if (s.fixation_distance_m > o.fixation.roi_radius_m) s.fate = SeedFate::kOutsideRoi;
   return s;
 }
