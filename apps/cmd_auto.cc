@@ -59,6 +59,14 @@ int RunAuto(int argc, char** argv) {
               m["total"].get<double>(), m["stage1"].get<double>(), m["stage2_3"].get<double>(),
               m["stage4"].get<double>(), r.timings["valid_patches_per_s"].get<double>(),
               r.timings["threads"].get<int>());
+  const size_t warmup = r.timings["warmup_frames"].get<size_t>();
+  if (warmup > 0 && r.timings["median_over"] == "frames after each thread's first")
+    std::printf("auto: the median leaves out each thread's first frame (%zu, buffers allocated: "
+                "%.2f ms)\n",
+                warmup, r.timings["warmup_median_ms"]["total"].get<double>());
+  else if (warmup > 0)
+    std::printf("auto: every frame was its thread's first (buffers allocated): the median "
+                "includes that cost\n");
   std::printf("auto: wrote %s and %s\n", out.c_str(), timings.c_str());
   for (const auto& b : r.output["bad_frames"])
     std::fprintf(stderr, "warning: skipped frame %d: %s\n", b["frame"].get<int>(),

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
+#include <vector>
 
 #include "test_util.h"
 #include "trailpatch/pipeline/auto_run.h"
@@ -112,6 +114,40 @@ TEST(Pipeline, OutputNamesEveryDocumentedField) {
   EXPECT_EQ(r.output["input"]["format"], "pclzf");
   EXPECT_EQ(r.output["input"]["content_hash"].get<std::string>().rfind("sha256:", 0), 0u);
   EXPECT_TRUE(r.timings["median_ms"].contains("stage4"));
+}
+
+// Each thread's first frame allocates the per-thread buffers; the timings flag it and leave it
+// out of the medians (on a fresh thread with one worker: exactly the first frame).
+TEST(Pipeline, TimingsReportEachThreadsFirstFrameApart) {
+  const auto rec = FloorFrames();
+  ASSERT_GE(rec->size(), 3u);
+  AutoRunOptions o;
+  o.threads = 1;
+  o.progress = false;
+  AutoRunResult r;
+  std::thread fresh([&] { r = RunAuto(*rec, o); });  // A thread ProcessFrame has not run on.
+  fresh.join();
+  const Json& t = r.timings;
+  ASSERT_EQ(t["frames"].size(), rec->size());
+  std::vector<double> steady;
+  for (size_t i = 0; i < t["frames"].size(); ++i) {
+    const Json& f = t["frames"][i];
+    EXPECT_EQ(f["warmup"].get<bool>(), i == 0) << i;
+    if (i > 0) steady.push_back(f["total"].get<double>());
+  }
+  EXPECT_EQ(t["warmup_frames"], 1);
+  EXPECT_EQ(t["median_frames"], rec->size() - 1);
+  EXPECT_EQ(t["median_over"], "frames after each thread's first");
+  EXPECT_DOUBLE_EQ(t["median_ms"]["total"].get<double>(), Median(steady));
+  EXPECT_DOUBLE_EQ(t["warmup_median_ms"]["total"].get<double>(),
+                   t["frames"][0]["total"].get<double>());
+  // Again on the same (now warm) thread would flag nothing; a single-frame run on a fresh thread
+  // has only its warm-up frame, and the medians are then of it.
+  o.frames = {0};
+  std::thread single([&] { r = RunAuto(*rec, o); });
+  single.join();
+  EXPECT_EQ(r.timings["median_over"], "all frames (each was its thread's first)");
+  EXPECT_EQ(r.timings["median_frames"], 1);
 }
 
 }  // namespace

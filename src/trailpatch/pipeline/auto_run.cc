@@ -44,7 +44,8 @@ AutoRunResult RunAuto(const Recording& rec, const AutoRunOptions& o) {
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   Json frames_json = Json::array(), bad = Json::array(), timing_frames = Json::array();
-  std::vector<double> t1, t23, t4, tt;
+  // Stage times of the steady-state frames [0] and of each thread's first frame [1].
+  std::vector<double> t1[2], t23[2], t4[2], tt[2];
   size_t by_status[5] = {0, 0, 0, 0, 0};
   for (size_t k = 0; k < slots.size(); ++k) {
     if (!slots[k].ok) {
@@ -64,10 +65,11 @@ AutoRunResult RunAuto(const Recording& rec, const AutoRunOptions& o) {
     Json tj = TimingsToJson(r.timings);
     tj["frame"] = r.frame;
     timing_frames.push_back(tj);
-    t1.push_back(r.timings.stage1_ms);
-    t23.push_back(r.timings.stage2_3_ms);
-    t4.push_back(r.timings.stage4_ms);
-    tt.push_back(r.timings.total_ms);
+    const int w = r.timings.warmup ? 1 : 0;
+    t1[w].push_back(r.timings.stage1_ms);
+    t23[w].push_back(r.timings.stage2_3_ms);
+    t4[w].push_back(r.timings.stage4_ms);
+    tt[w].push_back(r.timings.total_ms);
   }
   out.valid = by_status[static_cast<int>(AutoPatchStatus::kValid)];
   const size_t rejected = by_status[1] + by_status[2] + by_status[3];
@@ -99,14 +101,24 @@ AutoRunResult RunAuto(const Recording& rec, const AutoRunOptions& o) {
                 {"bad_frames", bad},
                 {"frames", frames_json}};
   const double total_s = out.wall_s;
+  auto medians = [&](int w) {
+    return Json{{"stage1", Median(t1[w])},
+                {"stage2_3", Median(t23[w])},
+                {"stage4", Median(t4[w])},
+                {"total", Median(tt[w])}};
+  };
+  // The medians are of the steady state: each thread's first frame is reported apart (on a VM
+  // its page faults alone can cost tens of ms), unless there is nothing else.
+  const int steady = tt[0].empty() ? 1 : 0;
   out.timings = {{"tool", "trailpatch auto"},
                  {"threads", ResolveThreads(o.threads)},
                  {"wall_s", total_s},
-                 {"median_ms",
-                  {{"stage1", Median(t1)},
-                   {"stage2_3", Median(t23)},
-                   {"stage4", Median(t4)},
-                   {"total", Median(tt)}}},
+                 {"median_ms", medians(steady)},
+                 {"median_frames", tt[steady].size()},
+                 {"median_over", steady == 0 ? "frames after each thread's first"
+                                             : "all frames (each was its thread's first)"},
+                 {"warmup_frames", tt[1].size()},
+                 {"warmup_median_ms", tt[1].empty() ? Json(nullptr) : medians(1)},
                  {"valid_patches_per_s", total_s > 0 ? out.valid / total_s : 0.0},
                  {"frames", timing_frames}};
   return out;

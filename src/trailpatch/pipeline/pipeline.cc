@@ -138,6 +138,9 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   }
   const auto t3 = Clock::now();
   r.timings = {Ms(t0, t1), Ms(t1, t2), Ms(t2, t3), Ms(t0, t3)};
+  thread_local bool warm = false;
+  r.timings.warmup = !warm;
+  warm = true;
   return r;
 }
 
@@ -173,7 +176,7 @@ Json AutoPatchToJson(const AutoPatch& p) {
 
 Json TimingsToJson(const StageTimings& t) {
   return Json{{"stage1", t.stage1_ms}, {"stage2_3", t.stage2_3_ms}, {"stage4", t.stage4_ms},
-              {"total", t.total_ms}};
+              {"total", t.total_ms},        {"warmup", t.warmup}};
 }
 
 Json FrameResultToJson(const FrameResult& r) {

@@ -42,6 +42,9 @@ struct AutoPatch {
 
 struct StageTimings {
   double stage1_ms = 0, stage2_3_ms = 0, stage4_ms = 0, total_ms = 0;
+  // The first frame ProcessFrame ran on its thread: the per-thread buffers were allocated (and
+  // their pages faulted in) during it, so its times are not the steady state.
+  bool warmup = false;
 };
 
 struct FrameResult {
