@@ -101,6 +101,21 @@ TEST(CheckBaseline, BadInputExitsTwoWithOneLineNamingTheFile) {
   EXPECT_NE(out.find("dong"), std::string::npos) << out;
   WriteJsonFile(dir + "/tol2.json", {{"kmin.median", {{"abs", 1.0}}}});
   EXPECT_EQ(Check(kBaseline, &out, "--tolerances " + dir + "/tol2.json"), 2) << out;
+  // A current table1.json without a field the comparison reads: the line names the file and the
+  // dotted field.
+  const std::string current = test::ScratchDir("check_bad_current");
+  Json table = ReadJsonFile(kBaseline + "/table1.json");
+  table["dropped"].erase("dropped_fraction");
+  WriteJsonFile(current + "/table1.json", table);
+  WriteJsonFile(current + "/thresholds.json", ReadJsonFile(kBaseline + "/thresholds.json"));
+  EXPECT_EQ(Check(current, &out), 2) << out;
+  EXPECT_NE(out.find(current + "/table1.json"), std::string::npos) << out;
+  EXPECT_NE(out.find("dropped.dropped_fraction"), std::string::npos) << out;
+  EXPECT_NE(out.find("missing"), std::string::npos) << out;
+  table["dropped"]["dropped_fraction"] = "high";
+  WriteJsonFile(current + "/table1.json", table);
+  EXPECT_EQ(Check(current, &out), 2) << out;
+  EXPECT_NE(out.find("expected a number"), std::string::npos) << out;
   // The baseline against itself is trivially within.
   EXPECT_EQ(Check(kBaseline, &out), 0) << out;
 }

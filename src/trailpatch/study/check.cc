@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 namespace {
@@ -29,19 +30,15 @@ std::string FindFile(const std::string& dir, const std::string& name, const std:
                  " in this directory)");
 }
 
+// The number at a dotted path ("dropped.dropped_fraction"); errors name the file and the path.
 double Number(const Json& j, const std::string& file, const std::string& field) {
-  const Json* p = &j;
-  size_t start = 0;
-  while (start <= field.size()) {
+  JsonReader r(j, file);
+  for (size_t start = 0;;) {
     const size_t dot = field.find('.', start);
-    const std::string key = field.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!p->is_object() || !p->contains(key)) ThrowError(file, 0, field, "missing");
-    p = &(*p)[key];
-    if (dot == std::string::npos) break;
+    r = r[field.substr(start, dot == std::string::npos ? std::string::npos : dot - start)];
+    if (dot == std::string::npos) return r.Number();
     start = dot + 1;
   }
-  if (!p->is_number()) ThrowError(file, 0, field, "expected a number");
-  return p->get<double>();
 }
 
 // Total-variation distance of two histograms, each read as a piecewise-constant density over its
