@@ -9,6 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "scenes.h"
@@ -126,6 +127,59 @@ TEST(IntegralMoments, WindowsMatchBruteForce) {
     EXPECT_LT((w.mean - mean).norm(), 1e-9);
     EXPECT_LT((w.covariance - cov).norm(), 1e-9);
   }
+}
+
+// The four-lane covariances of the hot loop against WindowCovariance, bit for bit: random windows
+// (some clipped, some empty, some on a hole with no valid point, some in the bottom-right corner
+// whose entries end at the table's padding), on a table rebuilt over a bigger cloud's buffer.
+TEST(IntegralMoments, FourLaneCovariancesAreTheOneWindowPathBitForBit) {
+  Rng rng(test::BaseSeed(), 23);
+  auto cloud = [&](int w, int h) {
+    OrganizedCloud c;
+    c.width = w;
+    c.height = h;
+    for (int i = 0; i < w * h; ++i)
+      c.points.push_back(rng.Uniform() < 0.2 ? Eigen::Vector3f::Constant(NAN)
+                                             : Eigen::Vector3f(rng.Uniform(-1, 1),
+                                                               rng.Uniform(-1, 1), rng.Uniform(1, 3)));
+    return c;
+  };
+  IntegralMoments m(cloud(60, 40));
+  OrganizedCloud c = cloud(37, 23);
+  for (int v = 5; v < 10; ++v)
+    for (int u = 5; u < 10; ++u) c.points[size_t(v) * c.width + u] = Eigen::Vector3f::Constant(NAN);
+  m.Build(c);
+  int empty = 0, corner = 0, hole = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    int u[4], v[4], hu[4], hv[4], ok[4];
+    for (int k = 0; k < 4; ++k) {
+      const int kind = static_cast<int>(rng.Below(8));
+      u[k] = kind == 0 ? 36 : kind == 1 ? 7 : static_cast<int>(rng.Below(50)) - 6;
+      v[k] = kind == 0 ? 22 : kind == 1 ? 7 : static_cast<int>(rng.Below(35)) - 6;
+      hu[k] = kind == 1 ? 2 : static_cast<int>(rng.Below(6));
+      hv[k] = kind == 1 ? 2 : static_cast<int>(rng.Below(6));
+    }
+    int64_t tl[4], tr[4], bl[4], br[4];
+    m.CornerOffsets<4>(u, v, hu, hv, tl, tr, bl, br, ok);
+    int count[4];
+    float cov[6][4];
+    m.Covariances4(tl, tr, bl, br, count, cov[0], cov[1], cov[2], cov[3], cov[4], cov[5]);
+    for (int k = 0; k < 4; ++k) {
+      double want[6] = {1, 0, 0, 1, 0, 1};  // The identity where there is no point.
+      const int n = m.WindowCovariance(u[k] - hu[k], v[k] - hv[k], u[k] + hu[k], v[k] + hv[k], want);
+      ASSERT_EQ(count[k], n) << trial << " " << k;
+      for (int e = 0; e < 6; ++e) {
+        const float f = static_cast<float>(want[e]);
+        ASSERT_EQ(std::memcmp(&cov[e][k], &f, sizeof f), 0) << trial << " " << k << " " << e;
+      }
+      empty += !ok[k];
+      corner += ok[k] && u[k] + hu[k] >= 36 && v[k] + hv[k] >= 22;
+      hole += ok[k] && n == 0;
+    }
+  }
+  EXPECT_GT(empty, 10);
+  EXPECT_GT(corner, 50);
+  EXPECT_GT(hole, 10);
 }
 
 // Normals of D-sized synthetic depth against the analytic ones, where both windows are full and
