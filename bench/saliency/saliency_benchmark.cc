@@ -158,7 +158,7 @@ void BM_StagesII_III(benchmark::State& state) {
 }
 BENCHMARK(BM_StagesII_III)->Unit(benchmark::kMillisecond);
 
-// The batched smallest-eigenvector solve alone (16 windows per call), per window.
+// The batched smallest-eigenvector solve alone (kNormalBatch windows per call), per window.
 void BM_NormalSolvePerWindow(benchmark::State& state) {
   internal::NormalBatch b;
   Rng rng(3, 4);

@@ -270,7 +270,7 @@ TEST(Saliency, AReusedResultIsOverwrittenInFull) {
   EXPECT_GT(fresh.counts.removed_dong, 0);  // 40 deg of slope: steeper than phi_g = 35 deg.
 }
 
-// ComputeSaliency's batched windows (corner offsets for 16 lanes, covariances 4 lanes at a time)
+// ComputeSaliency's batched windows (corner offsets for 32 lanes, covariances 4 lanes at a time)
 // against the one-window path (EstimateTwoScaleNormals, IntegralMoments::WindowCovariance), bit
 // for bit, over every pixel of D: with an ROI of 100 m every valid pixel is a seed, the image
 // borders clip windows, and dropouts leave some windows too sparse for a normal.

@@ -27,7 +27,9 @@
 
 namespace trailpatch::internal {
 
-constexpr int kNormalBatch = 16;
+// 32 lanes: four AVX2 vectors, whose Halley iterations (a chain of divides) overlap; with 16 the
+// solve waited on that chain's latency (4.4 against 3.4 ns per window, BM_NormalSolvePerWindow).
+constexpr int kNormalBatch = 32;
 
 // HalfWindowPx and MinValidPoints with their constants precomputed, for kNormalBatch lanes at once
 // (the hot loop needs both twice per seed; HalfWindowPx itself goes through Half(), so the two

@@ -72,8 +72,8 @@ void MeasureBatch(const MeasureContext& c, SeedBatch* batch, Seed* out) {
     batch->z[j] = batch->z[0];
     batch->d2[j] = batch->d2[0];
   }
-  // Step 7: N (window 2 r f / Z) in lane j, N_s (r f / Z) in lane j + 8. Each phase is a loop
-  // over the lanes so their dependency chains (divide, round, multiply) overlap.
+  // Step 7: N (window 2 r f / Z) in lane j, N_s (r f / Z) in lane j + kSeedsPerBatch. Each phase
+  // is a loop over the lanes so their dependency chains (divide, round, multiply) overlap.
   float z[kLanes], scale[kLanes];
   int pu[kLanes], pv[kLanes];
   for (int lane = 0; lane < kLanes; ++lane) {
