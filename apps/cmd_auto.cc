@@ -60,7 +60,7 @@ int RunAuto(int argc, char** argv) {
               m["stage4"].get<double>(), r.timings["valid_patches_per_s"].get<double>(),
               r.timings["threads"].get<int>());
   const size_t warmup = r.timings["warmup_frames"].get<size_t>();
-  if (warmup > 0 && r.timings["median_over"] == "frames after each thread's first")
+  if (warmup > 0 && r.timings["median_over"] == kMedianAfterWarmup)
     std::printf("auto: the median leaves out each thread's first frame (%zu, buffers allocated: "
                 "%.2f ms)\n",
                 warmup, r.timings["warmup_median_ms"]["total"].get<double>());

@@ -115,8 +115,7 @@ AutoRunResult RunAuto(const Recording& rec, const AutoRunOptions& o) {
                  {"wall_s", total_s},
                  {"median_ms", medians(steady)},
                  {"median_frames", tt[steady].size()},
-                 {"median_over", steady == 0 ? "frames after each thread's first"
-                                             : "all frames (each was its thread's first)"},
+                 {"median_over", steady == 0 ? kMedianAfterWarmup : kMedianAllWarmup},
                  {"warmup_frames", tt[1].size()},
                  {"warmup_median_ms", tt[1].empty() ? Json(nullptr) : medians(1)},
                  {"valid_patches_per_s", total_s > 0 ? out.valid / total_s : 0.0},

@@ -22,6 +22,11 @@ struct AutoRunOptions {
   std::string version = "unknown";       // Program version recorded in the output.
 };
 
+// timings["median_over"]: the medians leave out each thread's first frame (its buffers were
+// allocated during it), unless every frame was one.
+inline constexpr const char* kMedianAfterWarmup = "frames after each thread's first";
+inline constexpr const char* kMedianAllWarmup = "all frames (each was its thread's first)";
+
 struct AutoRunResult {
   Json output;   // Deterministic: input identity, resolved options, frames, summary.
   Json timings;  // Wall-clock per frame and stage, medians, patches per second.

@@ -176,7 +176,7 @@ Json AutoPatchToJson(const AutoPatch& p) {
 
 Json TimingsToJson(const StageTimings& t) {
   return Json{{"stage1", t.stage1_ms}, {"stage2_3", t.stage2_3_ms}, {"stage4", t.stage4_ms},
-              {"total", t.total_ms},        {"warmup", t.warmup}};
+              {"total", t.total_ms}, {"warmup", t.warmup}};
 }
 
 Json FrameResultToJson(const FrameResult& r) {

@@ -108,17 +108,11 @@ WindowMoments IntegralMoments::Window(int u0, int v0, int u1, int v1) const {
   w.count = WindowCovariance(u0, v0, u1, v1, cov);
   if (w.count == 0) return w;
   // The mean needs the first-order sums again (WindowCovariance keeps the hot path lean).
-  u0 = std::max(u0, 0);
-  v0 = std::max(v0, 0);
-  u1 = std::min(u1, width_ - 1);
-  v1 = std::min(v1, height_ - 1);
-  const size_t stride = size_t(width_ + 1) * kChannels;
-  const double* a = &table_[size_t(v0) * stride + size_t(u0) * kChannels];
-  const double* b = &table_[size_t(v0) * stride + size_t(u1 + 1) * kChannels];
-  const double* c = &table_[size_t(v1 + 1) * stride + size_t(u0) * kChannels];
-  const double* d = &table_[size_t(v1 + 1) * stride + size_t(u1 + 1) * kChannels];
-  for (int k = 0; k < 3; ++k)
-    w.mean[k] = ((d[k + 1] - b[k + 1]) - (c[k + 1] - a[k + 1])) / w.count + origin_[k];
+  int64_t tl, tr, bl, br;
+  ClippedOffsets(u0, v0, u1, v1, &tl, &tr, &bl, &br);
+  const double* t = table_.data();
+  for (int k = 1; k <= 3; ++k)
+    w.mean[k - 1] = ((t[br + k] - t[tr + k]) - (t[bl + k] - t[tl + k])) / w.count + origin_[k - 1];
   w.covariance << cov[0], cov[1], cov[2], cov[1], cov[3], cov[4], cov[2], cov[4], cov[5];
   return w;
 }

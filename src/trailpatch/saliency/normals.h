@@ -211,7 +211,7 @@ __attribute__((always_inline)) inline void IntegralMoments::Covariances4(
   for (int run = 0; run < 3; ++run) internal::Transpose4(rows[run], ch + 4 * run);
   const Double4 &n = ch[0], &sx = ch[1], &sy = ch[2], &sz = ch[3], &sxx = ch[4], &sxy = ch[5],
                 &sxz = ch[6], &syy = ch[7], &syz = ch[8], &szz = ch[9];
-  // Covariance()'s arithmetic in each lane.
+  // WindowCovariance's arithmetic in each lane.
   const internal::Int4 ni = __builtin_convertvector(n + 0.5, internal::Int4);
   const Double4 nd = __builtin_convertvector(ni, Double4);
   const internal::Mask4 any = nd > 0.0;

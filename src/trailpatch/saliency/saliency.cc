@@ -46,18 +46,29 @@ struct SeedBatch {
   }
 };
 
-// What steps 7-9 need besides the batch.
+// What steps 7-9 need besides the batch, from the inputs (checked here: options, intrinsics,
+// the cloud's size against them and against the integral images').
 struct MeasureContext {
-  const IntegralMoments* moments;
-  const internal::WindowSizer* sizer;
-  Eigen::Vector3f up;  // -g
-  float cos_don, cos_dong;
-  int downsample_factor;
+  MeasureContext(const OrganizedCloud& down_cloud, const Intrinsics& k,
+                 const IntegralMoments& m, const Eigen::Vector3d& g, const SaliencyOptions& o)
+      : moments((CheckInputs(down_cloud, k, o), m)),
+        sizer(k, o.normals),
+        up((-g).cast<float>()),
+        cos_don(static_cast<float>(std::cos(o.don_max_deg / kDegPerRad))),
+        cos_dong(static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad))),
+        downsample_factor(o.downsample_factor) {
+    if (m.width() != down_cloud.width || m.height() != down_cloud.height)
+      ThrowError("", 0, "moments", "integral images were built for another cloud size");
+  }
+  const IntegralMoments& moments;
+  const internal::WindowSizer sizer;
+  const Eigen::Vector3f up;  // -g
+  const float cos_don, cos_dong;  // The thresholds' cosines.
+  const int downsample_factor;
 };
 
-// Steps 7-9 for the batch's seeds: writes their records, complete, to out[0, n) and returns
-// how many of them went to each fate (indexed by SeedFate). The lanes past n (a short batch)
-// repeat seed 0 and are dropped.
+// Steps 7-9 for the batch's seeds: writes their records, complete, to out[0, n). The lanes past
+// n (a short batch) repeat seed 0 and are dropped.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))  // As SolveNormalBatch: same results.
 #endif
@@ -84,15 +95,15 @@ void MeasureBatch(const MeasureContext& c, SeedBatch* batch, Seed* out) {
     pv[lane] = batch->v[j];
   }
   int hu[kLanes], hv[kLanes], needed[kLanes], enough[kLanes];
-  c.sizer->Halves(z, scale, hu, hv);
-  c.sizer->Needed(hu, hv, needed);
+  c.sizer.Halves(z, scale, hu, hv);
+  c.sizer.Needed(hu, hv, needed);
   int64_t tl[kLanes], tr[kLanes], bl[kLanes], br[kLanes];
-  c.moments->CornerOffsets<kLanes>(pu, pv, hu, hv, tl, tr, bl, br, enough);
+  c.moments.CornerOffsets<kLanes>(pu, pv, hu, hv, tl, tr, bl, br, enough);
   internal::NormalBatch b;
   int count[kLanes];
   for (int g = 0; g < kLanes; g += 4)
-    c.moments->Covariances4(tl + g, tr + g, bl + g, br + g, count + g, b.cxx + g, b.cxy + g,
-                            b.cxz + g, b.cyy + g, b.cyz + g, b.czz + g);
+    c.moments.Covariances4(tl + g, tr + g, bl + g, br + g, count + g, b.cxx + g, b.cxy + g,
+                           b.cxz + g, b.cyy + g, b.cyz + g, b.czz + g);
   for (int lane = 0; lane < kLanes; ++lane) {
     const int j = lane % kSeedsPerBatch;
     enough[lane] = enough[lane] & (count[lane] >= needed[lane]);
@@ -216,23 +227,16 @@ SaliencyResult ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsic
 void ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsics& k,
                      const IntegralMoments& moments, const Eigen::Vector3d& g,
                      const SaliencyOptions& o, SaliencyResult* out) {
-  CheckInputs(down_cloud, k, o);
-  if (moments.width() != down_cloud.width || moments.height() != down_cloud.height)
-    ThrowError("", 0, "moments", "integral images were built for another cloud size");
+  const MeasureContext context(down_cloud, k, moments, g, o);
   SaliencyResult& r = *out;
   r.fixation_point = FixationPoint(g, o.fixation);  // Step 5.
   r.seeds.clear();
   r.kept.clear();
   r.counts = SaliencyCounts();
   const Eigen::Vector3f f = r.fixation_point.cast<float>();
-  const Eigen::Vector3f up = (-g).cast<float>();
   const float roi2 = static_cast<float>(o.fixation.roi_radius_m * o.fixation.roi_radius_m);
-  const float cos_don = static_cast<float>(std::cos(o.don_max_deg / kDegPerRad));
-  const float cos_dong = static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad));
   // Step 6: the seeds in raster order, and steps 7-9 on each batch of kSeedsPerBatch while it is
   // in cache. (A reused *out keeps its capacity, so this rarely reallocates.)
-  const internal::WindowSizer sizer(k, o.normals);
-  const MeasureContext context{&moments, &sizer, up, cos_don, cos_dong, o.downsample_factor};
   SeedBatch batch;
   int valid = 0;
   auto flush = [&] {
@@ -278,9 +282,7 @@ void ComputeSaliency(const OrganizedCloud& down_cloud, const Intrinsics& k,
 Seed EvaluatePixel(const OrganizedCloud& down_cloud, const Intrinsics& k,
                    const IntegralMoments& moments, const Eigen::Vector3d& g, int u, int v,
                    const SaliencyOptions& o) {
-  CheckInputs(down_cloud, k, o);
-  if (moments.width() != down_cloud.width || moments.height() != down_cloud.height)
-    ThrowError("", 0, "moments", "integral images were built for another cloud size");
+  const MeasureContext context(down_cloud, k, moments, g, o);
   if (u < 0 || v < 0 || u >= down_cloud.width || v >= down_cloud.height)
     ThrowError("", 0, "pixel",
                "(" + std::to_string(u) + ", " + std::to_string(v) + ") is outside the " +
@@ -295,14 +297,9 @@ Seed EvaluatePixel(const OrganizedCloud& down_cloud, const Intrinsics& k,
     s.fate = SeedFate::kNoPoint;
     return s;
   }
-  const float cos_don = static_cast<float>(std::cos(o.don_max_deg / kDegPerRad));
-  const float cos_dong = static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad));
-  const internal::WindowSizer sizer(k, o.normals);
   SeedBatch batch;
   batch.Add(u, v, p, (p - f).squaredNorm());
-  MeasureBatch(MeasureContext{&moments, &sizer, (-g).cast<float>(), cos_don, cos_dong,
-                              o.downsample_factor},
-               &batch, &s);
+  MeasureBatch(context, &batch, &s);
   if (s.fixation_distance_m > o.fixation.roi_radius_m) s.fate = SeedFate::kOutsideRoi;
   return s;
 }
