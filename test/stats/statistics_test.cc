@@ -24,6 +24,35 @@ TEST(Statistics, SummaryKnownAnswer) {
   EXPECT_EQ(Summarize({}).n, 0u);
 }
 
+TEST(Statistics, QuantileKnownAnswersLinearInterpolation) {
+  // Type 7: h = (n - 1) q. For {1, 2, 3, 4} (in any order) q = 0.9 gives h = 2.7: 3 + 0.7 (4 - 3).
+  EXPECT_DOUBLE_EQ(Quantile({4, 1, 3, 2}, 0.9), 3.7);
+  EXPECT_DOUBLE_EQ(Quantile({4, 1, 3, 2}, 0.25), 1.75);
+  EXPECT_EQ(Quantile({4, 1, 3, 2}, 0.0), 1.0);
+  EXPECT_EQ(Quantile({4, 1, 3, 2}, 1.0), 4.0);
+  EXPECT_EQ(Quantile({7.5}, 0.9), 7.5);
+  EXPECT_EQ(Quantile({10, 0, 5}, 0.5), 5.0);  // h = 1 exactly: no interpolation.
+  EXPECT_THROW(Quantile({}, 0.5), Error);
+  EXPECT_THROW(Quantile({1, NAN}, 0.5), Error);
+  EXPECT_THROW(Quantile({1, 2}, 1.5), Error);
+}
+
+TEST(Statistics, QuantileAtOneHalfIsTheMedianAndIsMonotone) {
+  const uint64_t seed = test::BaseSeed();
+  Rng rng(seed);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> v(1 + trial % 17);
+    for (double& x : v) x = rng.Normal(0, 1);
+    ASSERT_DOUBLE_EQ(Quantile(v, 0.5), Median(v)) << "seed " << seed << " trial " << trial;
+    double last = Quantile(v, 0.0);
+    for (double q = 0.05; q <= 1.0; q += 0.05) {
+      const double x = Quantile(v, q);
+      ASSERT_GE(x, last) << "seed " << seed << " trial " << trial << " q " << q;
+      last = x;
+    }
+  }
+}
+
 TEST(Statistics, NanNeverEntersStatistics) {
   EXPECT_THROW(Summarize({1.0, NAN}, "don_deg"), Error);
   EXPECT_THROW(MakeHistogram({1.0, INFINITY}, 0, 2, 4), Error);

@@ -22,6 +22,21 @@ double Median(std::vector<double> v) {
   return 0.5 * (lo + hi);
 }
 
+double Quantile(std::vector<double> v, double q, const std::string& what) {
+  if (v.empty()) throw Error(what + ": quantile of an empty sample");
+  if (!(q >= 0 && q <= 1)) throw Error(what + ": quantile " + std::to_string(q) + " outside [0, 1]");
+  for (size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]))
+      throw Error(what + ": value " + std::to_string(i) + " is not finite (NaN/inf never enters statistics)");
+  const double h = (v.size() - 1) * q;
+  const size_t lo = static_cast<size_t>(std::floor(h));
+  std::nth_element(v.begin(), v.begin() + lo, v.end());
+  const double x_lo = v[lo];
+  if (lo + 1 >= v.size() || h == lo) return x_lo;
+  const double x_hi = *std::min_element(v.begin() + lo + 1, v.end());
+  return x_lo + (h - lo) * (x_hi - x_lo);
+}
+
 Summary Summarize(const std::vector<double>& values, const std::string& what) {
   Summary s;
   s.n = values.size();

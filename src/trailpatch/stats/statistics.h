@@ -25,6 +25,13 @@ Summary Summarize(const std::vector<double>& values, const std::string& what = "
 // Median of a sample (mean of the middle two for even n). Empty -> 0.
 double Median(std::vector<double> values);
 
+// The q-quantile, 0 <= q <= 1, by linear interpolation between order statistics (Hyndman & Fan
+// type 7, R's and numpy's default): with x_(0) <= ... <= x_(n-1) and h = (n - 1) q,
+// Q(q) = x_(floor h) + (h - floor h) (x_(floor h + 1) - x_(floor h)). Q(0) = min, Q(1) = max,
+// Q(0.5) = Median(). Throws Error naming `what` for an empty sample, a non-finite value or q
+// outside [0, 1].
+double Quantile(std::vector<double> values, double q, const std::string& what = "values");
+
 struct Histogram {
   double lo = 0, hi = 0;        // Range covered by the bins.
   std::vector<size_t> counts;   // counts[i] covers [lo + i w, lo + (i + 1) w), the last bin closed.
