@@ -22,3 +22,8 @@ trailpatch_add_test(study_check_test
   SRCS check_test.cc
   DEPS trailpatch_util)
 add_dependencies(study_check_test trailpatch)
+
+# `trailpatch accuracy`: known answers on a small noise-free synthetic trail.
+trailpatch_add_test(study_accuracy_test
+  SRCS accuracy_test.cc
+  DEPS trailpatch_study)
