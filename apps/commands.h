@@ -13,6 +13,7 @@ int RunThresholds(int argc, char** argv);
 int RunReport(int argc, char** argv);
 int RunExperimentCommand(int argc, char** argv);
 int RunCheck(int argc, char** argv);
+int RunAccuracyCommand(int argc, char** argv);
 // Footstep annotation (issue 5): apps/cmd_annotate.cc, apps/cmd_import.cc.
 int RunAnnotate(int argc, char** argv);
 int RunImportCvat(int argc, char** argv);

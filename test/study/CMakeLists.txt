@@ -23,7 +23,12 @@ trailpatch_add_test(study_check_test
   DEPS trailpatch_util)
 add_dependencies(study_check_test trailpatch)
 
-# `trailpatch accuracy`: known answers on a small noise-free synthetic trail.
+# `trailpatch accuracy`: known answers on a small noise-free synthetic trail (library), and the
+# command end to end with its one-line errors.
 trailpatch_add_test(study_accuracy_test
   SRCS accuracy_test.cc
   DEPS trailpatch_study)
+trailpatch_add_test(study_cli_accuracy_test
+  SRCS cli_accuracy_test.cc
+  DEPS trailpatch_util)
+add_dependencies(study_cli_accuracy_test trailpatch)
