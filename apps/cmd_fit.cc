@@ -15,6 +15,7 @@
 #include "trailpatch/util/arg_parser.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/json_io.h"
+#include "trailpatch/util/strings.h"
 
 namespace trailpatch {
 
@@ -24,7 +25,9 @@ int RunFit(int argc, char** argv) {
   args.AddFlag("json", "print one JSON object");
   args.AddFlag("covariance", "also compute the covariance of (k, r, c) (Kinect noise model)");
   args.AddFlag("weighted", "IROS 2011 weighted fit with the Kinect noise model");
-  args.AddOption("center", "vertex model: auto, free or centroid_line", "auto");
+  args.AddOption("center", "vertex model: auto, free, centroid_line or ray", "auto");
+  args.AddOption("anchor", "X,Y,Z [m]: a point of the ray the vertex lies on with --center ray "
+                 "(e.g. the footstep's point; default: the ray through the centroid)");
   args.AddOption("curvature-tolerance", "surface type tolerance [1/m]", "0.1");
   args.AddFlag("no-validation", "report the fit's status without Steps 13-15");
   if (!args.Parse(argc, argv)) return 0;
@@ -34,7 +37,20 @@ int RunFit(int argc, char** argv) {
   options.weighted = args.Flag("weighted");
   if (!ParseCenterMode(args.Get("center"), &options.center))
     ThrowError("trailpatch fit", 0, "--center",
-               "expected auto, free or centroid_line, got '" + args.Get("center") + "'");
+               "expected auto, free, centroid_line or ray, got '" + args.Get("center") + "'");
+  Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
+  const bool has_anchor = args.Has("anchor");
+  if (has_anchor) {
+    if (options.center != CenterMode::kRay)
+      ThrowError("trailpatch fit", 0, "--anchor", "only with --center ray");
+    const std::vector<std::string> xyz = Split(args.Get("anchor"), ',');
+    bool ok = xyz.size() == 3;
+    for (int i = 0; ok && i < 3; ++i) ok = ParseDouble(Trim(xyz[i]), &anchor[i]) && std::isfinite(anchor[i]);
+    if (!ok)
+      ThrowError("trailpatch fit", 0, "--anchor",
+                 "expected three finite numbers X,Y,Z, got '" + args.Get("anchor") + "'");
+  }
+  const Eigen::Vector3d* anchor_ptr = has_anchor ? &anchor : nullptr;
   options.curvature_tolerance_per_m = args.GetDouble("curvature-tolerance");
   std::string why;
   if (!options.Check(&why)) ThrowError("trailpatch fit", 0, "options", why);
@@ -43,8 +59,9 @@ int RunFit(int argc, char** argv) {
   const PointFile file = ReadPointFile(path);
   const PatchFit fit =
       args.Flag("no-validation")
-          ? FitPatch(file.points, options)
-          : FitAndValidatePatch(file.points.data(), file.points.size(), options, ValidationOptions());
+          ? FitPatch(file.points.data(), file.points.size(), options, nullptr, anchor_ptr)
+          : FitAndValidatePatch(file.points.data(), file.points.size(), options, ValidationOptions(),
+                                nullptr, anchor_ptr);
 
   if (args.Flag("json")) {
     Json j = PatchFitToJson(fit, options.compute_covariance);

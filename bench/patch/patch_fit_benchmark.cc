@@ -52,15 +52,17 @@ void Report(benchmark::State& state, int ok, long iterations) {
   state.counters["lm_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 
-// Steps 12 + 14 + 15: FitPatch with the default options.
-void FitDefault(benchmark::State& state) {
+// Steps 12 + 14 + 15: FitPatch with the default options (FitOptions' centre kAuto, the paper
+// profile's) or, with `ray`, the accurate profile's vertex on the ray through the neighbourhood's
+// first point (the pipeline anchors it at the seed, which is a point of the neighbourhood too).
+void FitWith(benchmark::State& state, const FitOptions& options, bool ray) {
   const Data& d = GetData();
-  const FitOptions options;
   size_t i = 0;
   int ok = 0;
   long its = 0;
   for (auto _ : state) {
-    const PatchFit fit = FitPatch(d.hoods[i], options);
+    const std::vector<Eigen::Vector3d>& h = d.hoods[i];
+    const PatchFit fit = FitPatch(h.data(), h.size(), options, nullptr, ray ? &h[0] : nullptr);
     benchmark::DoNotOptimize(fit.patch.k.data());
     ok += fit.ok();
     its += fit.iterations;
@@ -68,6 +70,9 @@ void FitDefault(benchmark::State& state) {
   }
   Report(state, ok, its);
 }
+
+void FitDefault(benchmark::State& state) { FitWith(state, FitOptions(), false); }
+void FitRay(benchmark::State& state) { FitWith(state, AccurateFitOptions(), true); }
 
 // The same with the IROS 2011 weighted fit and the parameter covariance.
 void FitWeightedCovariance(benchmark::State& state) {
@@ -141,6 +146,7 @@ void CeresFree(benchmark::State& state) {
 }
 
 BENCHMARK(FitDefault)->Name("fit50/ours")->Unit(benchmark::kMicrosecond);
+BENCHMARK(FitRay)->Name("fit50_ray/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(FitWeightedCovariance)->Name("fit50_weighted_covariance/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(EuclideanResidual)->Name("euclidean_residual50/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(CoverageOnly)->Name("coverage50/ours")->Unit(benchmark::kMicrosecond);

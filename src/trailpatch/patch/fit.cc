@@ -383,17 +383,18 @@ void ComputeVariances(const State& s, const Neighbourhood& nb, const Eigen::Matr
 
 // One model's solve, weighted in two rounds when asked (weights from the start, then from the
 // first solution).
+// `kernel` (kRay's weights around the vertex, or null) multiplies every weight.
 template <typename Model>
 LmResult Solve(const Model& model, const Neighbourhood& nb, const Eigen::Matrix3d* cov,
                const FitOptions& options, int max_iterations, double lambda0, double* weights,
-               State* state, double target_cost = -1.0) {
+               State* state, double target_cost = -1.0, const double* kernel = nullptr) {
   // The target applies to the unweighted cost only (weights change between the rounds).
   if (!options.weighted)
-    return SolveLm(model, nb, nullptr, options, max_iterations, lambda0, state, target_cost);
+    return SolveLm(model, nb, kernel, options, max_iterations, lambda0, state, target_cost);
   LmResult total;
   for (int round = 0; round < 2; ++round) {
     ComputeVariances(*state, nb, cov, weights);
-    for (size_t i = 0; i < nb.n; ++i) weights[i] = 1.0 / weights[i];
+    for (size_t i = 0; i < nb.n; ++i) weights[i] = (kernel ? kernel[i] : 1.0) / weights[i];
     const LmResult r = SolveLm(model, nb, weights, options, max_iterations, lambda0, state);
     total.iterations += r.iterations;
     total.converged = r.converged;
@@ -420,8 +421,11 @@ FitStatus DepthJump(const Neighbourhood& nb, const FitOptions& options) {
   return FitStatus::kOk;
 }
 
-// Steps 2-4 on centred points: PCA frame, rho, and the osculating initial guess.
-FitStatus Prepare(Neighbourhood* nb, const FitOptions& options, State* guess) {
+// Steps 2-4 on centred points: PCA frame, rho, and the osculating initial guess: over the
+// centroid, or (`ray`, a unit direction from the viewpoint) where that ray first meets the
+// quadric graph (the closest point of the ray to the centroid when it misses it).
+FitStatus Prepare(Neighbourhood* nb, const FitOptions& options, State* guess,
+                  const Eigen::Vector3d* ray = nullptr) {
   if (DepthJump(*nb, options) != FitStatus::kOk) return FitStatus::kDepthJump;
 
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
@@ -463,9 +467,52 @@ FitStatus Prepare(Neighbourhood* nb, const FitOptions& options, State* guess) {
   const Eigen::Matrix<double, 6, 1> sol = ldlt.solve(v);
   if (!sol.allFinite()) return FitStatus::kDegenerate;
   const double a = sol[0] / rho, b = sol[1] / rho, c = sol[2] / rho;
-  const double d = sol[3], e = sol[4], f = sol[5] * rho;
+  double d = sol[3], e = sol[4], f = sol[5] * rho;
+  // Where the paraboloid osculates the graph, in the PCA frame (the centroid's column: x = y = 0).
+  Eigen::Vector3d at(0.0, 0.0, f);
+  if (ray) {
+    // z(x, y) = 1/2 (a x^2 + 2 b xy + c y^2) + d x + e y + f along o + s u: A s^2 + B s + C = 0.
+    const Eigen::Vector3d o = nb->R0.transpose() * nb->viewpoint_c;
+    const Eigen::Vector3d u = nb->R0.transpose() * *ray;
+    auto quad = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+      return 0.5 * (a * p.x() * q.x() + b * (p.x() * q.y() + p.y() * q.x()) + c * p.y() * q.y());
+    };
+    const double A = quad(u, u);
+    const double B = 2.0 * quad(o, u) + d * u.x() + e * u.y() - u.z();
+    const double C = quad(o, o) + d * o.x() + e * o.y() + f - o.z();
+    // Of the (up to two) crossings the one nearest the data: the quadric is only known near
+    // the points, and a curved one can meet the ray again far from them (a bowl's rim between
+    // the sensor and the surface). Fallback: the ray's point closest to the centroid.
+    const double s_near = -o.dot(u);
+    double s_hit = s_near;
+    auto consider = [&](double root, bool* any) {
+      if (!std::isfinite(root) || !(root > 0.0)) return;
+      if (!*any || std::abs(root - s_near) < std::abs(s_hit - s_near)) s_hit = root;
+      *any = true;
+    };
+    bool any = false;
+    if (std::abs(A) * rho * rho > 1e-12 * std::abs(B) * rho) {
+      const double disc = B * B - 4.0 * A * C;
+      if (disc >= 0.0) {
+        const double sq = std::sqrt(disc);
+        const double q = -0.5 * (B + (B >= 0.0 ? sq : -sq));  // Stable roots q / A, C / q.
+        consider(q / A, &any);
+        if (q != 0.0) consider(C / q, &any);
+      }
+    } else if (B != 0.0) {
+      consider(-C / B, &any);
+    }
+    // A crossing farther than the neighbourhood's own extent from the centroid is no crossing of
+    // the surface the points sample.
+    if (any && std::abs(s_hit - s_near) > 3.0 * rho) s_hit = s_near;
+    at = o + s_hit * u;
+    // Tangent plane of the graph at (x, y): its slopes there.
+    const double x = at.x(), y = at.y();
+    d += a * x + b * y;
+    e += b * x + c * y;
+  }
 
-  // Osculating paraboloid over the centroid: shape operator I^-1 II (Step 4).
+  // Osculating paraboloid at `at`: shape operator I^-1 II (Step 4).
   const double W = std::sqrt(1.0 + d * d + e * e);
   const Eigen::Vector3d normal = Eigen::Vector3d(-d, -e, 1.0) / W;
   const double l11 = std::sqrt(1.0 + d * d);
@@ -489,7 +536,8 @@ FitStatus Prepare(Neighbourhood* nb, const FitOptions& options, State* guess) {
   Rl.col(2) = normal;
   guess->k = es2.eigenvalues();
   guess->R = nb->R0 * Rl;
-  guess->c = f * n0;  // (0, 0, f) of the PCA frame: on the centroid line.
+  // Without a ray (0, 0, f) of the PCA frame: on the centroid line.
+  guess->c = ray ? Eigen::Vector3d(nb->R0 * at) : Eigen::Vector3d(f * n0);
   if (!guess->k.allFinite() || !guess->R.allFinite()) return FitStatus::kDegenerate;
   return FitStatus::kOk;
 }
@@ -617,7 +665,7 @@ Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& A, int* rank) {
 template <typename Model>
 void Covariance(const Model& model, bool on_line, const State& s, const Neighbourhood& nb,
                 const Eigen::Matrix3d* cov, bool weighted, const Eigen::Vector3d& r,
-                PatchFit* fit) {
+                const double* kernel, PatchFit* fit) {
   constexpr int N = Model::N;
   using Vec = typename Model::Vec;
   using Mat = Eigen::Matrix<double, N, N>;
@@ -631,7 +679,7 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
   for (size_t i = 0; i < n; ++i) {
     const PointTerms t = Terms(s, nb.q[i]);
     const Eigen::Vector3d gw = s.R * t.g;
-    w[i] = weighted ? 1.0 / std::max(gw.dot(cov[i] * gw), 1e-30) : 1.0;
+    w[i] = (weighted ? 1.0 / std::max(gw.dot(cov[i] * gw), 1e-30) : 1.0) * (kernel ? kernel[i] : 1.0);
     const Vec j = inv_scale.cwiseProduct(model.Row(lin, t));
     H.noalias() += (w[i] * j) * j.transpose();
     if (on_line) Gc.noalias() -= (w[i] * j) * gw.transpose();
@@ -671,7 +719,7 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
           s.R * (dtheta.template bottomRows<3>() +
                  model.CenterByTurn(s) * dtheta.template middleRows<3>(2));
     } else {
-      M.template bottomRows<3>() = n0 * dtheta.template bottomRows<1>() + dline;
+      M.template bottomRows<3>() = model.line * dtheta.template bottomRows<1>() + dline;
     }
     C.noalias() += M * cov[i] * M.transpose();
   }
@@ -689,7 +737,7 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
 // Steps 2-10 on points already centred on their centroid m (FitImpl below does step 1).
 PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
                     const FitOptions& options, const Eigen::Matrix3d* point_covariances,
-                    bool guess_only) {
+                    const Eigen::Vector3d* anchor, bool guess_only) {
   PatchFit fit;
   fit.num_points = static_cast<int>(std::min<size_t>(n, std::numeric_limits<int>::max()));
   Neighbourhood nb;
@@ -697,8 +745,17 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
   nb.n = n;
   nb.m = m;
   nb.viewpoint_c = options.viewpoint - m;
+  // kRay: the viewing ray through the anchor (through the centroid without one).
+  const bool on_ray = options.center == CenterMode::kRay;
+  Eigen::Vector3d ray = (anchor ? *anchor : m) - options.viewpoint;
+  if (on_ray && !(ray.norm() > 0.0)) ray = -nb.viewpoint_c;  // Anchor at the viewpoint.
+  if (on_ray && !(ray.norm() > 0.0)) {
+    fit.status = FitStatus::kDegenerate;  // Centroid, anchor and viewpoint coincide.
+    return fit;
+  }
+  ray.normalize();
   State guess;
-  const FitStatus prep = Prepare(&nb, options, &guess);
+  const FitStatus prep = Prepare(&nb, options, &guess, on_ray ? &ray : nullptr);
   if (prep != FitStatus::kOk) {
     fit.status = prep;
     return fit;
@@ -713,20 +770,28 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
     cov = model_cov.data();
   }
   SmallBuffer<double> weights(options.weighted ? n : 0);
+  // kRay's kernel: w_i = exp(-|p_i - a|^2 / (2 s^2)) about the guess's vertex a (on the ray).
+  const bool use_kernel = on_ray && options.ray_kernel_m > 0.0 && !guess_only;
+  SmallBuffer<double> kernel(use_kernel ? n : 0);
+  if (use_kernel) {
+    const double inv = 1.0 / (2.0 * options.ray_kernel_m * options.ray_kernel_m);
+    for (size_t i = 0; i < n; ++i) kernel[i] = std::exp(-(q[i] - guess.c).squaredNorm() * inv);
+  }
+  const double* kernel_ptr = use_kernel ? kernel.data() : nullptr;
 
   // Step 5: the centroid-line model first (well conditioned), then, unless kCentroidLine, the
   // free vertex where the data ask for it.
   State s = guess;
   bool converged = true, on_line = true;
-  const LineModel line_model{nb.R0.col(2)};
+  const LineModel line_model{on_ray ? ray : Eigen::Vector3d(nb.R0.col(2))};
   FreeModel free_model;
   free_model.rho = nb.rho;
   if (!guess_only) {
     const LmResult line = Solve(line_model, nb, cov, options, options.max_iterations, 1e-4,
-                                weights.data(), &s);
+                                weights.data(), &s, -1.0, kernel_ptr);
     fit.iterations += line.iterations;
     converged = line.converged;
-    if (options.center != CenterMode::kCentroidLine && nb.n > 8) {
+    if (options.center != CenterMode::kCentroidLine && !on_ray && nb.n > 8) {
       // A curvature below tol, or below 5% of the other one (a cylinder's axis seen through the
       // line solution's error), leaves the vertex fixed along that axis.
       const double kbig = s.k.cwiseAbs().maxCoeff();
@@ -802,7 +867,7 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
   patch.r = LogSO3(s.R);
   patch.c = s.c + m;
   patch.d = FitBounds(s, nb, patch.boundary, options.boundary_probability);
-  fit.center_on_centroid_line = on_line;
+  fit.center_on_centroid_line = on_line && !on_ray;
 
   double alg = 0.0, euc = 0.0;
   for (size_t i = 0; i < n; ++i) {
@@ -828,12 +893,13 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
     if (on_line) {
       LineModel line = line_model;
       line.spin = spin;
-      Covariance(line, true, s, nb, cov, options.weighted, patch.r, &fit);
+      // The centroid line moves with the points; the ray of a pixel does not.
+      Covariance(line, !on_ray, s, nb, cov, options.weighted, patch.r, kernel_ptr, &fit);
     } else {
       FreeModel all;  // Every other direction, gauge ones included (they show as rank < 8).
       all.rho = nb.rho;
       all.spin = spin;
-      Covariance(all, false, s, nb, cov, options.weighted, patch.r, &fit);
+      Covariance(all, false, s, nb, cov, options.weighted, patch.r, nullptr, &fit);
     }
   }
 
@@ -855,7 +921,8 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
 // Step 1 and the centring, for either point type.
 template <typename P>
 PatchFit FitImpl(const P* points, size_t n, const FitOptions& options,
-                 const Eigen::Matrix3d* point_covariances, bool guess_only) {
+                 const Eigen::Matrix3d* point_covariances, const Eigen::Vector3d* anchor,
+                 bool guess_only) {
   PatchFit fit;
   fit.num_points = static_cast<int>(std::min<size_t>(n, std::numeric_limits<int>::max()));
   for (size_t i = 0; i < n; ++i) {
@@ -875,7 +942,11 @@ PatchFit FitImpl(const P* points, size_t n, const FitOptions& options,
   m /= static_cast<double>(n);
   SmallBuffer<Eigen::Vector3d> q(n);
   for (size_t i = 0; i < n; ++i) q[i] = points[i].template cast<double>() - m;
-  return FitCentred(q.data(), n, m, options, point_covariances, guess_only);
+  if (anchor && !anchor->allFinite()) {
+    fit.status = FitStatus::kNonFiniteInput;
+    return fit;
+  }
+  return FitCentred(q.data(), n, m, options, point_covariances, anchor, guess_only);
 }
 
 }  // namespace
@@ -911,12 +982,14 @@ const char* CenterModeName(CenterMode mode) {
     case CenterMode::kAuto: return "auto";
     case CenterMode::kFree: return "free";
     case CenterMode::kCentroidLine: return "centroid_line";
+    case CenterMode::kRay: return "ray";
   }
   return "auto";
 }
 
 bool ParseCenterMode(const std::string& name, CenterMode* mode) {
-  for (CenterMode m : {CenterMode::kAuto, CenterMode::kFree, CenterMode::kCentroidLine}) {
+  for (CenterMode m :
+       {CenterMode::kAuto, CenterMode::kFree, CenterMode::kCentroidLine, CenterMode::kRay}) {
     if (name == CenterModeName(m)) {
       *mode = m;
       return true;
@@ -942,6 +1015,8 @@ bool FitOptions::Check(std::string* why) const {
     return Fail(why, "cost_tolerance: expected a finite value >= 0");
   if (!(std::isfinite(gradient_tolerance) && gradient_tolerance >= 0.0))
     return Fail(why, "gradient_tolerance: expected a finite value >= 0");
+  if (!(std::isfinite(ray_kernel_m) && ray_kernel_m >= 0.0))
+    return Fail(why, "ray_kernel_m: expected a finite value >= 0");
   if (!noise.Check(why)) return false;
   if (!(std::isfinite(min_extent_m) && min_extent_m >= 0.0))
     return Fail(why, "min_extent_m: expected a finite value >= 0");
@@ -957,6 +1032,13 @@ bool FitOptions::Check(std::string* why) const {
   if (coverage_min_points_per_cell < 1)
     return Fail(why, "coverage_min_points_per_cell: expected >= 1");
   return true;
+}
+
+FitOptions AccurateFitOptions() {
+  FitOptions f;
+  f.center = CenterMode::kRay;
+  f.ray_kernel_m = 0.025;
+  return f;
 }
 
 const char* FitStatusName(FitStatus status) {
@@ -981,16 +1063,18 @@ Eigen::Matrix3d PatchFit::NormalCovariance() const {
 }
 
 PatchFit FitPatch(const Eigen::Vector3d* points, size_t n, const FitOptions& options,
-                  const Eigen::Matrix3d* point_covariances) {
-  return FitImpl(points, n, options, point_covariances, false);
+                  const Eigen::Matrix3d* point_covariances, const Eigen::Vector3d* anchor) {
+  return FitImpl(points, n, options, point_covariances, anchor, false);
 }
 
-PatchFit FitPatch(const Eigen::Vector3f* points, size_t n, const FitOptions& options) {
-  return FitImpl(points, n, options, nullptr, false);
+PatchFit FitPatch(const Eigen::Vector3f* points, size_t n, const FitOptions& options,
+                  const Eigen::Vector3d* anchor) {
+  return FitImpl(points, n, options, nullptr, anchor, false);
 }
 
-PatchFit InitialPatchGuess(const Eigen::Vector3d* points, size_t n, const FitOptions& options) {
-  return FitImpl(points, n, options, nullptr, true);
+PatchFit InitialPatchGuess(const Eigen::Vector3d* points, size_t n, const FitOptions& options,
+                           const Eigen::Vector3d* anchor) {
+  return FitImpl(points, n, options, nullptr, anchor, true);
 }
 
 double EuclideanResidualRms(const Patch& patch, const Eigen::Vector3d* points, size_t n) {
@@ -1059,8 +1143,9 @@ FitStatus ValidatePatch(const PatchFit& fit, const ValidationOptions& options) {
 
 PatchFit FitAndValidatePatch(const Eigen::Vector3d* points, size_t n, const FitOptions& fit_options,
                              const ValidationOptions& validation_options,
-                             const Eigen::Matrix3d* point_covariances) {
-  PatchFit fit = FitPatch(points, n, fit_options, point_covariances);
+                             const Eigen::Matrix3d* point_covariances,
+                             const Eigen::Vector3d* anchor) {
+  PatchFit fit = FitPatch(points, n, fit_options, point_covariances, anchor);
   fit.status = ValidatePatch(fit, validation_options);
   return fit;
 }

@@ -81,6 +81,15 @@
 //                      Gauss-Newton model predicts a cost above the one the F test needs,
 //                      RSS_line / (1 + 2 free_center_min_f / (n - 8)) (unweighted fits; on
 //                      smooth filtered floor data this halves the iterations spent).
+//       kRay           the vertex on the viewing ray from the viewpoint through an anchor point
+//                      (the seed, or the footstep's pixel; the centroid when none is given),
+//                      c = viewpoint + t u: 6 parameters as the centroid line, never freed. The
+//                      patch then describes the surface where that ray meets it, i.e. where the
+//                      foot is, not the centroid of a neighbourhood that may be one-sided (a
+//                      convex top seen obliquely). The initial guess is the osculating paraboloid
+//                      of the step-4 quadric where the ray first meets it (the ray's point
+//                      closest to the centroid when it misses). Covariance: as the centroid line,
+//                      but the ray does not move with the points.
 //     The free model does not move the vertex along an axis with |k| < tol (a cylinder's axis, a
 //     plane: pure gauge freedoms) nor turn about z when |kx - ky| < tol (a circular patch).
 //  6. Canonical frame: normal toward the viewpoint (else R <- R diag(1,-1,-1), k <- -k); type by
@@ -138,8 +147,8 @@ struct KinectNoiseModel {
   Eigen::Matrix3d Covariance(const Eigen::Vector3d& p, const Eigen::Vector3d& viewpoint) const;
 };
 
-enum class CenterMode { kAuto, kFree, kCentroidLine };
-const char* CenterModeName(CenterMode mode);  // "auto", "free", "centroid_line"
+enum class CenterMode { kAuto, kFree, kCentroidLine, kRay };
+const char* CenterModeName(CenterMode mode);  // "auto", "free", "centroid_line", "ray"
 bool ParseCenterMode(const std::string& name, CenterMode* mode);
 
 struct FitOptions {
@@ -158,6 +167,10 @@ struct FitOptions {
   // [1] kAuto: F statistic the free vertex must reach: the 0.999 quantile of F(2, 42) is 8.2 (50
   // points), so pure noise refines about once in 1000 neighbourhoods.
   double free_center_min_f = 10.0;
+  // [m] kRay: the fit weighs point i by exp(-d_i^2 / (2 s^2)), d_i its distance from the vertex
+  // guess on the ray (a kernel-weighted local fit, so the patch describes the surface at the
+  // contact point rather than an average over its whole foot-sized disc); 0: unweighted.
+  double ray_kernel_m = 0.0;
   int max_iterations = 50;               // Per LM solve (centroid-line model).
   int max_free_iterations = 30;          // Free refinement solve.
   // Stopping rules (step 5 above says how each is measured). Kinect depth is quantised (1 mm
@@ -190,6 +203,10 @@ struct FitOptions {
   bool Check(std::string* why = nullptr) const;
 };
 
+// The fit of the pipeline's accurate profile (pipeline/options.h) and of the footstep patch:
+// these defaults with the vertex on the anchor's ray (kRay).
+FitOptions AccurateFitOptions();
+
 enum class FitStatus {
   kOk,
   kTooFewPoints,
@@ -210,7 +227,9 @@ struct PatchFit {
   Patch patch;           // Valid when status is kOk or a rejection; zeros when the fit failed.
   int num_points = 0;
   int iterations = 0;    // LM iterations over all solves.
-  bool center_on_centroid_line = false;  // The vertex was constrained (kCentroidLine / fallback).
+  // The vertex stayed on the centroid line (kCentroidLine, or kAuto without refinement); false
+  // for kRay, whose vertex is on the anchor's ray.
+  bool center_on_centroid_line = false;
   double algebraic_rms_m = 0.0;  // [m] RMS of e_i (unweighted).
   double residual_rms_m = 0.0;   // [m] Euclidean residual (Step 14).
   double coverage = 0.0;         // [1] Good / counted cells (Step 15).
@@ -227,10 +246,15 @@ struct PatchFit {
 };
 
 // Steps 1-10. `point_covariances` (world frame, [m^2], n of them) is optional: when null the
-// Kinect model is used (only if weighted or compute_covariance).
+// Kinect model is used (only if weighted or compute_covariance). `anchor` (kRay only, else
+// ignored): any point of the ray from the viewpoint the vertex must lie on, e.g. the seed point
+// or a pixel's back-projection; null: the ray through the centroid. A non-finite anchor is
+// kNonFiniteInput.
 PatchFit FitPatch(const Eigen::Vector3d* points, size_t n, const FitOptions& options,
-                  const Eigen::Matrix3d* point_covariances = nullptr);
-PatchFit FitPatch(const Eigen::Vector3f* points, size_t n, const FitOptions& options);
+                  const Eigen::Matrix3d* point_covariances = nullptr,
+                  const Eigen::Vector3d* anchor = nullptr);
+PatchFit FitPatch(const Eigen::Vector3f* points, size_t n, const FitOptions& options,
+                  const Eigen::Vector3d* anchor = nullptr);
 inline PatchFit FitPatch(const std::vector<Eigen::Vector3d>& points, const FitOptions& options) {
   return FitPatch(points.data(), points.size(), options);
 }
@@ -239,7 +263,8 @@ inline PatchFit FitPatch(const std::vector<Eigen::Vector3f>& points, const FitOp
 }
 
 // Steps 1-4 and 6-7 only: the initial guess LM starts from (tests, reference solvers).
-PatchFit InitialPatchGuess(const Eigen::Vector3d* points, size_t n, const FitOptions& options);
+PatchFit InitialPatchGuess(const Eigen::Vector3d* points, size_t n, const FitOptions& options,
+                           const Eigen::Vector3d* anchor = nullptr);
 
 // Step 8 and 9 on their own, for any patch and points (world frame).
 double EuclideanResidualRms(const Patch& patch, const Eigen::Vector3d* points, size_t n);
@@ -274,6 +299,7 @@ FitStatus ValidatePatch(const PatchFit& fit, const ValidationOptions& options);
 // FitPatch then ValidatePatch, the status replaced by the validation's.
 PatchFit FitAndValidatePatch(const Eigen::Vector3d* points, size_t n, const FitOptions& fit_options,
                              const ValidationOptions& validation_options,
-                             const Eigen::Matrix3d* point_covariances = nullptr);
+                             const Eigen::Matrix3d* point_covariances = nullptr,
+                             const Eigen::Vector3d* anchor = nullptr);
 
 }  // namespace trailpatch
