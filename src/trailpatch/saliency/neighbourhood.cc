@@ -86,6 +86,50 @@ class DepthSource {
   const PixelBackProjector project_;
 };
 
+// C read from a depth image with every point replaced by its smoothed version (see
+// FindNeighbourhood's smoothing_px): the connectivity-gated mean depth of its (2 h + 1)^2
+// window, computed when the search reads the pixel.
+class SmoothedDepthSource {
+ public:
+  SmoothedDepthSource(const DepthImage& depth, const Intrinsics& k, int h,
+                      const NeighbourhoodOptions& o)
+      : depth_(depth),
+        project_(k),
+        h_(h),
+        min_edge_(static_cast<float>(o.min_edge_m)),
+        edge_per_z_(static_cast<float>(o.edge_footprints / std::min(k.fx, k.fy))) {}
+  int width() const { return depth_.width; }
+  int height() const { return depth_.height; }
+  Eigen::Vector3f at(int u0, int v0) const {
+    const float z0 = depth_(u0, v0);
+    const Eigen::Vector3f p0 = project_.Point(u0, project_.RowFactor(v0), z0);
+    if (!ValidPoint(p0)) return p0;
+    double sum = 0.0;
+    int count = 0;
+    for (int v = std::max(0, v0 - h_); v <= std::min(depth_.height - 1, v0 + h_); ++v) {
+      const float row = project_.RowFactor(v);
+      for (int u = std::max(0, u0 - h_); u <= std::min(depth_.width - 1, u0 + h_); ++u) {
+        const Eigen::Vector3f p = project_.Point(u, row, depth_(u, v));
+        if (!ValidPoint(p)) continue;
+        const float span =
+            std::sqrt(static_cast<float>((u - u0) * (u - u0) + (v - v0) * (v - v0)));
+        const float limit = std::max(min_edge_, edge_per_z_ * std::max(p.z(), z0) * span);
+        if ((p - p0).squaredNorm() > limit * limit) continue;
+        sum += p.z();
+        ++count;
+      }
+    }
+    return project_.Point(u0, project_.RowFactor(v0), static_cast<float>(sum / count));
+  }
+  void Prefetch(int u, int v) const { __builtin_prefetch(&depth_(u, v)); }
+
+ private:
+  const DepthImage& depth_;
+  const PixelBackProjector project_;
+  const int h_;
+  const float min_edge_, edge_per_z_;
+};
+
 // One search: the window around the start pixel and the memo of which pixels are reachable.
 template <typename Source>
 class Search {
@@ -361,9 +405,23 @@ Neighbourhood FindNeighbourhood(const OrganizedCloud& cloud, const Intrinsics& i
 
 Neighbourhood FindNeighbourhood(const DepthImage& depth, const Intrinsics& intrinsics,
                                 const Eigen::Vector3f& centre, uint64_t stream,
-                                const NeighbourhoodOptions& options) {
+                                const NeighbourhoodOptions& options, int smoothing_px) {
   CheckInputs(depth.width, depth.height, depth.data.size(), "depth image", intrinsics, options);
+  if (smoothing_px < 0 || smoothing_px > kMaxSmoothingPx)
+    ThrowError("", 0, "smoothing_px", "expected 0.." + std::to_string(kMaxSmoothingPx));
+  if (smoothing_px > 0)
+    return Find(SmoothedDepthSource(depth, intrinsics, smoothing_px, options), intrinsics, centre,
+                stream, options);
   return Find(DepthSource(depth, intrinsics), intrinsics, centre, stream, options);
+}
+
+Eigen::Vector3f SmoothedPoint(const DepthImage& depth, const Intrinsics& intrinsics, int u, int v,
+                              int smoothing_px, const NeighbourhoodOptions& options) {
+  if (smoothing_px <= 0) {
+    const PixelBackProjector bp(intrinsics);
+    return bp.Point(u, bp.RowFactor(v), depth(u, v));
+  }
+  return SmoothedDepthSource(depth, intrinsics, smoothing_px, options).at(u, v);
 }
 
 std::vector<Neighbourhood> FindNeighbourhoods(const OrganizedCloud& cloud,

@@ -4,6 +4,22 @@
 
 namespace trailpatch {
 
+const char* PatchCloudName(PatchCloud c) {
+  return c == PatchCloud::kFiltered ? "filtered" : "raw";
+}
+
+bool ParsePatchCloud(const std::string& name, PatchCloud* c) {
+  if (name == "filtered") {
+    *c = PatchCloud::kFiltered;
+  } else if (name == "raw") {
+    *c = PatchCloud::kRaw;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+
 bool PreprocessOptions::Check(std::string* why) const {
   return bilateral.Check(why) && downsample.Check(why);
 }

@@ -13,6 +13,15 @@
 
 namespace trailpatch {
 
+// Which depth stage IV (steps 11-15: neighbourhood and fit) reads.
+enum class PatchCloud {
+  kFiltered,  // C: the stage I bilateral-filtered depth (the paper).
+  kRaw,       // The input depth, unfiltered (the accurate profile: the 15 px filter flattens
+              // convex tops and bends the normals near them).
+};
+const char* PatchCloudName(PatchCloud c);  // "filtered", "raw"
+bool ParsePatchCloud(const std::string& name, PatchCloud* c);
+
 struct PreprocessOptions {
   BilateralOptions bilateral;    // Step 3.
   DownsampleOptions downsample;  // Step 4.
