@@ -7,9 +7,11 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "pipeline_args.h"
 #include "recording_options.h"
 #include "trailpatch/annotation/validation.h"
 #include "trailpatch/gui/annotator.h"
+#include "trailpatch/study/human.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/strings.h"
@@ -35,6 +37,7 @@ int RunAnnotate(int argc, char** argv) {
   args.AddFlag("no-depth", "do not decode the annotated frames to check the depth at start-up");
   args.AddOption("threads", "frame decoding threads for the start-up check (0 = all cores)", "0");
   args.AddOption("layout-out", "test hook: JSON file with the image's screen position and state");
+  AddPipelineOptions(&args, "pipeline options JSON for the live patch preview (as human's)");
   AddRecordingOptions(&args);
   if (!args.Parse(argc, argv)) return 0;
 
@@ -73,6 +76,8 @@ int RunAnnotate(int argc, char** argv) {
                report.errors, report.warnings);
 
   AnnotatorOptions o;
+  // The preview fits the patch exactly as `human` will (same profile and config).
+  o.patch = FootstepOptionsFrom(PipelineOptionsFrom(args));
   o.video_path = args.Get("video");
   if (!o.video_path.empty()) o.video_ref = RecordingPathForFile(path, o.video_path);
   o.video_offset_frames = args.GetDouble("video-offset");

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "frame_selection.h"
+#include "pipeline_args.h"
 #include "recording_options.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/util/error.h"
@@ -17,7 +18,7 @@ int RunAuto(int argc, char** argv) {
   ArgParser args("auto", "--recording REC --out P.json [options]");
   args.AddRequired("recording", "recording directory (any supported format)");
   args.AddRequired("out", "output JSON (timings go to the same name with .timings.json)");
-  args.AddOption("config", "pipeline options JSON (unknown keys are errors)");
+  AddPipelineOptions(&args, "pipeline options JSON (unknown keys are errors)");
   args.AddOption("thresholds", "thresholds JSON from `trailpatch thresholds` (phi_d, phi_g, kappa)");
   args.AddOption("frames", "all, or a list like 0,5,10-20", "all");
   args.AddOption("frames-of", "process the frames an annotation file's footsteps are on");
@@ -28,7 +29,7 @@ int RunAuto(int argc, char** argv) {
 
   const auto rec = OpenRecording(args.Get("recording"), RecordingOptionsFrom(args));
   AutoRunOptions o;
-  if (args.Has("config")) o.pipeline = PipelineOptions::FromJsonFile(args.Get("config"));
+  o.pipeline = PipelineOptionsFrom(args);
   if (args.Has("seed")) {
     const long long s = args.GetInt("seed");
     if (s < 0) throw Error("trailpatch auto: --seed must be >= 0");

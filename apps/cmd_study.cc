@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "pipeline_args.h"
 #include "recording_options.h"
 #include "trailpatch/annotation/annotation.h"
 #include "trailpatch/study/experiment.h"
@@ -20,14 +21,14 @@ int RunHumanCommand(int argc, char** argv) {
   args.AddRequired("recording", "recording directory");
   args.AddRequired("annotations", "annotation file (footsteps as (pixel, frame) pairs)");
   args.AddRequired("out", "output JSON");
-  args.AddOption("config", "pipeline options JSON (the same as auto's: r, n_f, fit, validation)");
+  AddPipelineOptions(&args, "pipeline options JSON (the same as auto's: r, n_f, fit, validation)");
   args.AddOption("threads", "frames in parallel (0 = all cores)", "0");
   AddRecordingOptions(&args);
   if (!args.Parse(argc, argv)) return 0;
   const auto rec = OpenRecording(args.Get("recording"), RecordingOptionsFrom(args));
   const AnnotationFile ann = LoadAnnotationFile(args.Get("annotations"));
   HumanRunOptions o;
-  if (args.Has("config")) o.pipeline = PipelineOptions::FromJsonFile(args.Get("config"));
+  o.pipeline = PipelineOptionsFrom(args);
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
   const Json h = RunHuman(*rec, ann, args.Get("annotations"), o);
@@ -105,8 +106,11 @@ int RunExperimentCommand(int argc, char** argv) {
   args.SetPositionals(1, 1, "CONFIG.json: recordings + annotations (see README)");
   args.AddRequired("out", "output directory");
   args.AddOption("threads", "threads (-1: the config's, 0: all cores)", "-1");
+  args.AddOption("profile", "accurate or paper: the patch model (default: the config's "
+                 "pipeline.profile, else accurate)");
   if (!args.Parse(argc, argv)) return 0;
   ExperimentOptions o;
+  o.profile = args.Has("profile") ? args.Get("profile") : "";
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
   const Json s = RunExperiment(args.positionals()[0], args.Get("out"), o);

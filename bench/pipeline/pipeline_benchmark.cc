@@ -33,7 +33,8 @@ constexpr size_t kFrame = 30;  // Mid-walk: the camera is on the trail, rocks in
 struct Data {
   std::unique_ptr<Recording> recording;
   Frame frame;
-  PipelineOptions options;
+  PipelineOptions options;  // The default (accurate) profile.
+  PipelineOptions paper = PipelineOptions::ForProfile("paper");
   PreprocessedFrame pre;
   SaliencyResult saliency;
 };
@@ -58,11 +59,17 @@ const Data& TheData() {
   return data;
 }
 
+// Arg 0: the default (accurate) profile; 1: the paper profile (the method before issue 13).
+const PipelineOptions& Profile(const Data& d, int64_t which) {
+  return which == 0 ? d.options : d.paper;
+}
+
 void BM_WholeFrame(benchmark::State& state) {
   const Data& d = TheData();
+  const PipelineOptions& options = Profile(d, state.range(0));
   FrameResult r;
   for (auto _ : state) {
-    r = ProcessFrame(d.frame, d.options);
+    r = ProcessFrame(d.frame, options);
     benchmark::DoNotOptimize(r.patches.data());
   }
   const int valid = r.CountStatus(AutoPatchStatus::kValid);
@@ -74,7 +81,7 @@ void BM_WholeFrame(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(valid) * state.iterations(),
                          benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_WholeFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WholeFrame)->ArgName("paper")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_StageI(benchmark::State& state) {
   const Data& d = TheData();
@@ -132,13 +139,14 @@ BENCHMARK(BM_PclIntegralImageNormals)->Unit(benchmark::kMillisecond)->UseRealTim
 // median is of stage IV itself rather than a difference of two medians.
 void BM_StageIV(benchmark::State& state) {
   const Data& d = TheData();
+  const PipelineOptions& options = Profile(d, state.range(0));
   for (auto _ : state) {
-    FrameResult r = ProcessFrame(d.frame, d.options);
+    FrameResult r = ProcessFrame(d.frame, options);
     benchmark::DoNotOptimize(r.patches.data());
     state.SetIterationTime(r.timings.stage4_ms * 1e-3);
   }
 }
-BENCHMARK(BM_StageIV)->Unit(benchmark::kMillisecond)->UseManualTime();
+BENCHMARK(BM_StageIV)->ArgName("paper")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseManualTime();
 
 // A recording (kRecordingFrames frames) through RunAuto with 1 and 2 threads.
 void BM_RecordingThreads(benchmark::State& state) {

@@ -1,88 +1,83 @@
-// The pipeline on the synthetic trail against the generator's analytic truth: at every valid
-// patch centre, the fitted normal and principal curvatures are compared with the terrain's exact
-// ones (Terrain::Truth), and the patch DoNG with the true slope. The error distributions are
-// printed (the issue asks for them) and bounded; the bounds are the measured values with margin,
-// a regression guard for the filter, the neighbourhood and the fit.
+// The pipeline on the default synthetic trail against the generator's analytic truth (issue 13),
+// measured with `trailpatch accuracy`'s library (study/accuracy.h), with the default options.
+//
+// Targets (what the default, accurate profile must achieve; a miss is a defect of the method):
+//   auto, every valid patch: the normal within 0.5 deg (median) and 2 deg (p90) of the true normal
+//     at the fitted centre; |kmin - truth| and |kmax - truth| within 0.3 1/m (median) and
+//     1.5 1/m (p90); the vertex on the true surface within 1 mm (median);
+//   human, at the simulated footsteps: the vertex within 5 mm (median) of the annotated pixel's
+//     true 3D point; the DoNG error against the true slope there at most 1 deg (median).
+// The paper profile is measured beside it and printed (no target: it is the paper's method).
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <vector>
+#include <string>
 
 #include "test_util.h"
-#include "trailpatch/pipeline/pipeline.h"
+#include "trailpatch/annotation/annotation.h"
+#include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/sensor/recording.h"
-#include "trailpatch/stats/statistics.h"
+#include "trailpatch/study/accuracy.h"
+#include "trailpatch/study/human.h"
 #include "trailpatch/synth/trail_generator.h"
 
 namespace trailpatch {
 namespace {
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(q * (v.size() - 1))];
+const ErrorStats& All(const AccuracyReport& r, AccuracyMetric m) {
+  return r.classes[kTerrainClasses].metrics[static_cast<int>(m)];
 }
 
-void Print(const char* name, const std::vector<double>& v) {
-  std::printf("%-26s n=%zu  median %.4f  p90 %.4f  max %.4f\n", name, v.size(), Quantile(v, 0.5),
-              Quantile(v, 0.9), Quantile(v, 1.0));
-}
+struct Measured {
+  AccuracyReport automatic, human;
+};
 
-TEST(PipelineSynthTruth, PatchNormalsCurvaturesAndDongMatchTheTerrain) {
-  const std::string dir = test::ScratchDir("pipeline_synth_truth");
-  SynthOptions so;
-  so.seed = test::BaseSeed();
-  so.frames = 90;
-  GenerateSyntheticTrail(dir, so);
+Measured Measure(const std::string& dir, const SynthTruth& truth, const std::string& profile) {
   const auto rec = OpenRecording(dir);
+  AutoRunOptions ao;
+  ao.pipeline = PipelineOptions::ForProfile(profile);
+  ao.progress = false;
+  for (size_t i = 0; i < rec->size(); i += 3) ao.frames.push_back(i);
+  const AutoRunResult a = RunAuto(*rec, ao);
+  HumanRunOptions ho;
+  ho.pipeline = ao.pipeline;
+  const std::string ann_path = dir + "/annotations/footsteps.json";
+  const Json h = RunHuman(*rec, LoadAnnotationFile(ann_path), ann_path, ho);
+  const AccuracyOptions opt;
+  Measured m{EvaluateAutoAccuracy(a.output, "auto", truth, opt),
+             EvaluateHumanAccuracy(h, "human", truth, rec->intrinsics(), opt)};
+  std::printf("== profile %s\n%s\n%s\n", profile.c_str(), m.automatic.Markdown().c_str(),
+              m.human.Markdown().c_str());
+  return m;
+}
+
+TEST(PipelineSynthTruth, DefaultProfileMeetsTheAccuracyTargetsOnTheRoughTrail) {
+  const std::string dir = test::ScratchDir("pipeline_synth_truth");
+  SynthOptions so;  // The default terrain: the rough trail.
+  so.seed = test::BaseSeed();
+  so.frames = 150;
+  so.footsteps.subjects = 3;
+  so.footsteps.passes = 2;
+  GenerateSyntheticTrail(dir, so);
   const SynthTruth truth = ReadSynthTruth(dir);
-  const PipelineOptions o;
-  std::vector<double> normal_err_deg, kmin_err, kmax_err, dong_err_deg, gravity_err_deg;
-  size_t valid = 0, fitted = 0;
-  for (size_t i = 0; i < rec->size(); i += 6) {
-    const Frame f = rec->Read(i);
-    ASSERT_TRUE(f.has_gravity()) << f.gravity_note;
-    const Eigen::Isometry3d& T = truth.world_from_cam[i];
-    const Eigen::Vector3d g_true = T.linear().transpose() * Eigen::Vector3d(0, 0, -1);
-    gravity_err_deg.push_back(std::acos(std::clamp(f.gravity_in_cam.dot(g_true), -1.0, 1.0)) *
-                              180 / M_PI);
-    const FrameResult r = ProcessFrame(f, o);
-    ASSERT_TRUE(r.processed);
-    for (const AutoPatch& p : r.patches) {
-      if (p.status == AutoPatchStatus::kFitFailed) continue;
-      ++fitted;
-      if (p.status != AutoPatchStatus::kValid) continue;
-      ++valid;
-      const Eigen::Vector3d c = T * p.fit.patch.c;
-      const SurfaceTruth st = truth.terrain.Truth(c.x(), c.y());
-      const Eigen::Vector3d n = T.linear() * p.fit.patch.Normal();
-      normal_err_deg.push_back(std::acos(std::clamp(n.dot(st.normal), -1.0, 1.0)) * 180 / M_PI);
-      kmin_err.push_back(std::abs(p.fit.patch.kmin() - st.kmin));
-      kmax_err.push_back(std::abs(p.fit.patch.kmax() - st.kmax));
-      dong_err_deg.push_back(std::abs(p.patch_dong_deg - st.slope_deg));
-    }
-  }
-  std::printf("valid %zu of %zu fitted patches\n", valid, fitted);
-  Print("IMU gravity error [deg]", gravity_err_deg);
-  Print("normal error [deg]", normal_err_deg);
-  Print("|kmin - truth| [1/m]", kmin_err);
-  Print("|kmax - truth| [1/m]", kmax_err);
-  Print("|DoNG - true slope| [deg]", dong_err_deg);
-  ASSERT_GE(valid, 300u);
-  EXPECT_GE(static_cast<double>(valid) / fitted, 0.95);
-  // Bounds: the values measured at seed 20140531 (1498 valid patches: normal 0.39 / 5.2 deg
-  // median / p90, |dkmin| 0.14 / 0.65, |dkmax| 0.16 / 1.85 1/m, DoNG 0.25 / 3.9 deg) with margin.
-  EXPECT_LT(Quantile(normal_err_deg, 0.5), 1.0);
-  EXPECT_LT(Quantile(normal_err_deg, 0.9), 8.0);
-  EXPECT_LT(Quantile(dong_err_deg, 0.5), 1.0);
-  EXPECT_LT(Quantile(dong_err_deg, 0.9), 6.0);
-  EXPECT_LT(Quantile(kmin_err, 0.5), 0.4);
-  EXPECT_LT(Quantile(kmax_err, 0.5), 0.4);
-  EXPECT_LT(Quantile(kmin_err, 0.9), 1.5);
-  EXPECT_LT(Quantile(kmax_err, 0.9), 3.5);
-  EXPECT_LT(Quantile(gravity_err_deg, 1.0), 1.0);
+  const Measured acc = Measure(dir, truth, "accurate");
+  Measure(dir, truth, "paper");
+
+  const AccuracyReport& a = acc.automatic;
+  ASSERT_GE(a.classes[kTerrainClasses].n, 1000u);
+  ASSERT_TRUE(a.skipped.empty());
+  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).median, 0.5);
+  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).p90, 2.0);
+  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).median, 0.3);
+  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).p90, 1.5);
+  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).median, 0.3);
+  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).p90, 1.5);
+  EXPECT_LE(All(a, AccuracyMetric::kVertexMm).median, 1.0);
+
+  const AccuracyReport& h = acc.human;
+  ASSERT_GE(h.classes[kTerrainClasses].n, 30u);
+  EXPECT_LE(All(h, AccuracyMetric::kVertexMm).median, 5.0);
+  EXPECT_LE(All(h, AccuracyMetric::kDongDeg).median, 1.0);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
-// `trailpatch check` against the committed baseline reports/baseline (made by `trailpatch check
-// --bless` from `trailpatch experiment datasets/synth_ci.json`): the unchanged pipeline passes; a
+// `trailpatch check` against the committed baselines (made by `trailpatch check --bless` from
+// `trailpatch experiment datasets/synth_ci.json`): reports/baseline for the default (accurate)
+// profile, reports/baseline-paper for `--profile paper` (the paper's method, so Table I of the
+// paper stays reproducible): the unchanged pipeline passes both; a
 // proposed threshold (phi_g 35 -> 5 deg via the config's "thresholds") and a changed fit option
 // (neighbourhood radius 10 -> 6 cm) fail, and the table names what moved; bad input exits 2 with
 // one line naming the file.
@@ -16,6 +18,7 @@ namespace trailpatch {
 namespace {
 
 const std::string kBaseline = std::string(TRAILPATCH_SOURCE_DIR) + "/reports/baseline";
+const std::string kPaperBaseline = std::string(TRAILPATCH_SOURCE_DIR) + "/reports/baseline-paper";
 
 // datasets/synth_ci.json with the scene off (no display needed; the scene changes no statistic)
 // and `extra` merged in, written into dir/config.json.
@@ -28,15 +31,17 @@ std::string Config(const std::string& dir, const Json& extra) {
   return path;
 }
 
-int Experiment(const std::string& config, const std::string& out) {
+int Experiment(const std::string& config, const std::string& out, const std::string& extra = "") {
   std::string log;
-  const int rc = test::RunCommand(test::CliPath() + " experiment " + config + " --out " + out, &log);
+  const int rc = test::RunCommand(
+      test::CliPath() + " experiment " + config + " --out " + out + " " + extra, &log);
   EXPECT_EQ(rc, 0) << log;
   return rc;
 }
 
-int Check(const std::string& current, std::string* out, const std::string& extra = "") {
-  return test::RunCommand(test::CliPath() + " check --baseline " + kBaseline + " --current " +
+int Check(const std::string& current, std::string* out, const std::string& extra = "",
+          const std::string& baseline = kBaseline) {
+  return test::RunCommand(test::CliPath() + " check --baseline " + baseline + " --current " +
                               current + " " + extra,
                           out);
 }
@@ -49,6 +54,28 @@ TEST(CheckBaseline, TheUnchangedPipelinePasses) {
   EXPECT_NE(out.find("all within tolerance"), std::string::npos) << out;
   EXPECT_EQ(Check(dir + "/exp", &out, "--all"), 0) << out;
   EXPECT_NE(out.find("dong_deg"), std::string::npos) << out;
+}
+
+TEST(CheckBaseline, ThePaperProfilePassesItsOwnBaselineAndNotTheDefaults) {
+  const std::string dir = test::ScratchDir("check_paper");
+  ASSERT_EQ(Experiment(Config(dir, Json::object()), dir + "/exp", "--profile paper"), 0);
+  std::string out;
+  EXPECT_EQ(Check(dir + "/exp", &out, "", kPaperBaseline), 0) << out;
+  EXPECT_NE(out.find("all within tolerance"), std::string::npos) << out;
+  // The two profiles measure different patches: the paper's Table I is not the default's.
+  EXPECT_EQ(Check(dir + "/exp", &out), 1) << out;
+  EXPECT_NE(out.find("MOVED"), std::string::npos) << out;
+  // The profile named in the config works the same as --profile; a conflict is one line.
+  ASSERT_EQ(Experiment(Config(dir, {{"pipeline", {{"profile", "paper"}}}}), dir + "/exp2"), 0);
+  EXPECT_EQ(Check(dir + "/exp2", &out, "", kPaperBaseline), 0) << out;
+  std::string log;
+  EXPECT_EQ(test::RunCommand(test::CliPath() + " experiment " + dir + "/config.json --out " + dir +
+                                 "/exp3 --profile accurate",
+                             &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("pipeline.profile"), std::string::npos) << log;
+  EXPECT_NE(log.find("--profile"), std::string::npos) << log;
 }
 
 TEST(CheckBaseline, AProposedDongThresholdFailsAndNamesTheStatistics) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "trailpatch/saliency/downsample.h"
 #include "trailpatch/util/error.h"
@@ -43,6 +44,10 @@ bool FootstepPatchOptions::Check(std::string* why) const {
   if (!preprocess.Check(why) || !neighbourhood.Check(why) || !fit.Check(why) ||
       !validation.Check(why) || !saliency.Check(why))
     return false;
+  if (patch_smoothing_px < 0 || patch_smoothing_px > kMaxSmoothingPx) {
+    if (why) *why = "patch_smoothing_px must be in [0, 3]";
+    return false;
+  }
   if (max_seed_search_px < 0 || max_seed_search_px > 50) {
     if (why) *why = "max_seed_search_px must be in [0, 50]";
     return false;
@@ -54,21 +59,34 @@ bool FootstepPatchOptions::Check(std::string* why) const {
   return true;
 }
 
+void PrepareFrame(const Frame& frame, const FootstepPatchOptions& options, PreparedFrame* p) {
+  p->frame_index = frame.index;
+  p->intrinsics = frame.intrinsics;
+  p->has_gravity = frame.has_gravity() && frame.gravity_in_cam.allFinite();
+  p->gravity_in_cam = p->has_gravity
+                          ? Eigen::Vector3d(frame.gravity_in_cam.normalized())
+                          : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Preprocess(frame.depth_m, frame.intrinsics, options.preprocess, &p->pre);
+  p->down_moments.Build(p->pre.down_cloud);
+  if (options.patch_cloud == PatchCloud::kRaw)
+    p->raw_depth_m = frame.depth_m;
+  else
+    p->raw_depth_m = DepthImage();
+}
+
 PreparedFrame PrepareFrame(const Frame& frame, const FootstepPatchOptions& options) {
   PreparedFrame p;
-  p.frame_index = frame.index;
-  p.intrinsics = frame.intrinsics;
-  p.has_gravity = frame.has_gravity() && frame.gravity_in_cam.allFinite();
-  if (p.has_gravity) p.gravity_in_cam = frame.gravity_in_cam.normalized();
-  p.pre = Preprocess(frame.depth_m, frame.intrinsics, options.preprocess);
-  p.down_moments.Build(p.pre.down_cloud);
+  PrepareFrame(frame, options, &p);
   return p;
 }
 
 FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d& pixel,
                                uint64_t stream, const FootstepPatchOptions& options) {
   FootstepPatch out;
-  const OrganizedCloud& cloud = frame.pre.cloud;
+  const DepthImage& depth = frame.PatchDepthOf(options.patch_cloud);
+  if (depth.width != frame.intrinsics.width || depth.height != frame.intrinsics.height)
+    throw Error(std::string("footstep patch: the frame was prepared without the ") +
+                PatchCloudName(options.patch_cloud) + " depth");
   const int u0 = static_cast<int>(std::floor(pixel.x() + 0.5));  // Pixel centres at integers.
   const int v0 = static_cast<int>(std::floor(pixel.y() + 0.5));
   // The seed: the footstep's pixel of C, else the nearest valid pixel within the search radius
@@ -77,9 +95,9 @@ FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d
   int best_d2 = r * r + 1;
   for (int v = v0 - r; v <= v0 + r; ++v)
     for (int u = u0 - r; u <= u0 + r; ++u) {
-      if (u < 0 || v < 0 || u >= cloud.width || v >= cloud.height) continue;
+      if (u < 0 || v < 0 || u >= depth.width || v >= depth.height) continue;
       const int d2 = (u - u0) * (u - u0) + (v - v0) * (v - v0);
-      if (d2 >= best_d2 || !cloud.at(u, v).allFinite()) continue;
+      if (d2 >= best_d2 || !(std::isfinite(depth(u, v)) && depth(u, v) > 0.0f)) continue;
       best_d2 = d2;
       out.seed_pixel = Eigen::Vector2i(u, v);
     }
@@ -88,16 +106,23 @@ FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d
     return out;
   }
   out.has_seed = true;
-  out.seed_point = cloud.at(out.seed_pixel.x(), out.seed_pixel.y());
+  out.seed_point = SmoothedPoint(depth, frame.intrinsics, out.seed_pixel.x(), out.seed_pixel.y(),
+                                 options.patch_smoothing_px, options.neighbourhood);
 
   // Step 11.
-  const Neighbourhood h =
-      FindNeighbourhood(cloud, frame.intrinsics, out.seed_point, stream, options.neighbourhood);
+  const Neighbourhood h = FindNeighbourhood(depth, frame.intrinsics, out.seed_point, stream,
+                                            options.neighbourhood, options.patch_smoothing_px);
   out.neighbourhood_points = static_cast<int>(h.points.size());
   std::vector<Eigen::Vector3d> points(h.points.size());
   for (size_t i = 0; i < points.size(); ++i) points[i] = h.points[i].cast<double>();
   // Steps 12-15.
-  out.fit = FitAndValidatePatch(points.data(), points.size(), options.fit, options.validation);
+  // The anchor (kRay): the footstep pixel's viewing ray (not the seed pixel's, which may have
+  // moved to the nearest valid depth).
+  const Intrinsics& in = frame.intrinsics;
+  const Eigen::Vector3d anchor((pixel.x() - in.cx) / in.fx, (pixel.y() - in.cy) / in.fy, 1.0);
+  out.fit = FitAndValidatePatch(points.data(), points.size(), options.fit, options.validation,
+                                nullptr, &anchor);
+
 
   const bool has_patch = out.fit.status == FitStatus::kOk ||
                          out.fit.status == FitStatus::kRejectedCurvature ||

@@ -2,10 +2,13 @@
 // and 12) at these locations"), as the annotator's live preview shows it and as the human-patch
 // statistics use it:
 //   stage I   the frame is preprocessed once (bilateral filter, 2x2 median: saliency/preprocess.h)
-//   step 11   neighbourhood of at most n_f = 50 points of the filtered full-resolution cloud
-//             within r = 0.10 m of the footstep's point, not across depth jumps
-//             (saliency/neighbourhood.h)
-//   step 12   paraboloid fit, then steps 13-15 validation (patch/fit.h)
+//   step 11   neighbourhood of at most n_f = 50 points of the full-resolution cloud (`patch_cloud`:
+//             the unfiltered depth by default, the filtered C for the paper profile) within
+//             r = 0.10 m of the footstep's point, not across depth jumps (saliency/neighbourhood.h)
+//             (default: each point its 5x5 discontinuity-preserving mean depth)
+//   step 12   paraboloid fit, then steps 13-15 validation (patch/fit.h); with CenterMode::kRay
+//             (the default) the vertex lies on the footstep pixel's viewing ray, so the patch is
+//             centred where the foot is
 //   DoNG      angle between the fitted patch's normal and -g (Table I, "man" rows)
 //   DoN       angle between the two step-7 normals at the footstep's downsampled pixel
 // plus the patch boundary projected into the image, for drawing.
@@ -27,8 +30,12 @@ namespace trailpatch {
 
 struct FootstepPatchOptions {
   PreprocessOptions preprocess;      // Stage I.
+  PatchCloud patch_cloud = PatchCloud::kRaw;  // Steps 11-15 read this depth.
+  // [px] FindNeighbourhood's smoothing_px (saliency/neighbourhood.h): each step-11 point its 5x5
+  // discontinuity-preserving mean depth; 0: none (the paper profile).
+  int patch_smoothing_px = kAccurateSmoothingPx;
   NeighbourhoodOptions neighbourhood;  // Step 11 (r = 0.10 m, n_f = 50).
-  FitOptions fit;                    // Step 12.
+  FitOptions fit = AccurateFitOptions();  // Step 12 (vertex on the footstep's ray).
   ValidationOptions validation;      // Steps 13-15.
   SaliencyOptions saliency;          // DoN / DoNG windows.
   // [px] When the footstep's own pixel has no valid depth, the nearest valid pixel within this
@@ -47,8 +54,16 @@ struct PreparedFrame {
   bool has_gravity = false;
   PreprocessedFrame pre;
   IntegralMoments down_moments;
+  // The unfiltered depth (patch_cloud kRaw), else empty; PatchDepthOf() picks the depth stage IV
+  // reads (C's is pre.depth_m).
+  DepthImage raw_depth_m;
+  const DepthImage& PatchDepthOf(PatchCloud c) const {
+    return c == PatchCloud::kRaw ? raw_depth_m : pre.depth_m;
+  }
 };
 PreparedFrame PrepareFrame(const Frame& frame, const FootstepPatchOptions& options);
+// The same into *out, reusing its buffers (per-thread loops).
+void PrepareFrame(const Frame& frame, const FootstepPatchOptions& options, PreparedFrame* out);
 
 struct FootstepPatch {
   bool has_seed = false;  // A valid point was found at / near the pixel.

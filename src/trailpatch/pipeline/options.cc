@@ -26,6 +26,23 @@ void Get(const JsonReader& j, const char* key, bool* v) {
 
 }  // namespace
 
+bool PipelineOptions::IsProfile(const std::string& name) {
+  return name == "accurate" || name == "paper";
+}
+
+PipelineOptions PipelineOptions::ForProfile(const std::string& name) {
+  if (!IsProfile(name))
+    throw Error("profile: expected accurate or paper, got '" + name + "'");
+  PipelineOptions o;
+  if (name == "paper") {
+    o.profile = "paper";
+    o.patch_cloud = PatchCloud::kFiltered;
+    o.patch_smoothing_px = 0;
+    o.fit = FitOptions();  // Centre kAuto: the centroid line, freed where significantly better.
+  }
+  return o;
+}
+
 bool PipelineOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -34,7 +51,10 @@ bool PipelineOptions::Check(std::string* why) const {
   if (!preprocess.Check(why) || !saliency.Check(why) || !neighbourhood.Check(why) ||
       !fit.Check(why) || !validation.Check(why))
     return false;
+  if (!IsProfile(profile)) return fail("profile must be accurate or paper, got '" + profile + "'");
   if (max_seeds < 1) return fail("max_seeds (n_s) must be >= 1");
+  if (patch_smoothing_px < 0 || patch_smoothing_px > kMaxSmoothingPx)
+    return fail("patch_smoothing_px must be in [0, 3]");
   if (saliency.downsample_factor != preprocess.downsample.factor)
     return fail("saliency.downsample_factor must equal downsample.factor");
   return true;
@@ -48,6 +68,9 @@ Json PipelineOptions::ToJson() const {
   const auto& f = fit;
   const auto& v = validation;
   return Json{
+      {"profile", profile},
+      {"patch_cloud", PatchCloudName(patch_cloud)},
+      {"patch_smoothing_px", patch_smoothing_px},
       {"bilateral", {{"sigma_s_px", b.sigma_s_px}, {"sigma_r_m", b.sigma_r_m}}},
       {"downsample", {{"factor", preprocess.downsample.factor}}},
       {"fixation", {{"l_d_m", fx.l_d_m}, {"l_f_m", fx.l_f_m}, {"roi_radius_m", fx.roi_radius_m}}},
@@ -73,6 +96,7 @@ Json PipelineOptions::ToJson() const {
         {"boundary_probability", f.boundary_probability},
         {"center", CenterModeName(f.center)},
         {"max_center_offset_ratio", f.max_center_offset_ratio},
+        {"ray_kernel_m", f.ray_kernel_m},
         {"max_iterations", f.max_iterations},
         {"step_tolerance", f.step_tolerance},
         {"cost_tolerance", f.cost_tolerance},
@@ -93,8 +117,17 @@ Json PipelineOptions::ToJson() const {
 }
 
 void PipelineOptions::UpdateFromJson(const JsonReader& j) {
-  j.RejectUnknownKeys({"bilateral", "downsample", "fixation", "normals", "don_max_deg",
-                       "dong_max_deg", "max_seeds", "neighbourhood", "fit", "validation", "seed"});
+  j.RejectUnknownKeys({"profile", "patch_cloud", "patch_smoothing_px", "bilateral", "downsample", "fixation",
+                       "normals", "don_max_deg", "dong_max_deg", "max_seeds", "neighbourhood",
+                       "fit", "validation", "seed"});
+  if (j.Has("profile")) {
+    const std::string name = j["profile"].String();
+    if (!IsProfile(name)) j["profile"].Fail("expected accurate or paper, got '" + name + "'");
+    *this = ForProfile(name);
+  }
+  if (j.Has("patch_cloud") && !ParsePatchCloud(j["patch_cloud"].String(), &patch_cloud))
+    j["patch_cloud"].Fail("expected filtered or raw");
+  Get(j, "patch_smoothing_px", &patch_smoothing_px);
   if (j.Has("bilateral")) {
     const JsonReader b = j["bilateral"];
     b.RejectUnknownKeys({"sigma_s_px", "sigma_r_m"});
@@ -144,7 +177,8 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
   if (j.Has("fit")) {
     const JsonReader f = j["fit"];
     f.RejectUnknownKeys({"curvature_tolerance_per_m", "boundary_probability", "center",
-                         "max_center_offset_ratio", "max_iterations", "step_tolerance",
+                         "max_center_offset_ratio", "ray_kernel_m", "max_iterations",
+                         "step_tolerance",
                          "cost_tolerance", "gradient_tolerance", "weighted", "compute_covariance",
                          "depth_jump_min_gap_m", "depth_jump_gap_fraction",
                          "coverage_cells_per_axis", "coverage_min_points_per_cell"});
@@ -152,8 +186,9 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
     Get(f, "curvature_tolerance_per_m", &o.curvature_tolerance_per_m);
     Get(f, "boundary_probability", &o.boundary_probability);
     if (f.Has("center") && !ParseCenterMode(f["center"].String(), &o.center))
-      f["center"].Fail("expected auto, free or centroid_line");
+      f["center"].Fail("expected auto, free, centroid_line or ray");
     Get(f, "max_center_offset_ratio", &o.max_center_offset_ratio);
+    Get(f, "ray_kernel_m", &o.ray_kernel_m);
     Get(f, "max_iterations", &o.max_iterations);
     Get(f, "step_tolerance", &o.step_tolerance);
     Get(f, "cost_tolerance", &o.cost_tolerance);

@@ -1,6 +1,20 @@
 // Every parameter of the automatic salient-patch pipeline (paper Sec. III, steps 1-15) in one
-// struct; the defaults are the paper's. Loadable from a JSON config that rejects unknown keys;
-// a thresholds file written by `trailpatch thresholds` replaces phi_d, phi_g, kappa_min, kappa_max.
+// struct. Loadable from a JSON config that rejects unknown keys; a thresholds file written by
+// `trailpatch thresholds` replaces phi_d, phi_g, kappa_min, kappa_max.
+//
+// Two profiles (`"profile"` in a config, `--profile` on the commands):
+//   accurate (the default)  the paper's stages I-III and parameters, but stage IV fits the patch
+//                           to the unfiltered depth (the bilateral filter's 15 px flatten convex
+//                           tops and bend normals near them; it stays where it belongs, in the
+//                           stage III normals), each point its 5x5 discontinuity-preserving mean
+//                           (patch_smoothing_px 2), with the vertex on the seed's (the
+//                           footstep's) viewing ray and a 2.5 cm Gaussian kernel about it
+//                           (CenterMode::kRay, fit.ray_kernel_m), so a patch describes the
+//                           ground where the foot is;
+//   paper                   exactly the paper's method as this project built it first: stage IV
+//                           on the filtered cloud C, the vertex on the centroid's normal line
+//                           (refined to a free vertex only where significantly better:
+//                           CenterMode::kAuto). Reproduces the paper's Table I procedure.
 #pragma once
 
 #include <cstdint>
@@ -15,18 +29,31 @@
 namespace trailpatch {
 
 struct PipelineOptions {
+  // The profile these options started from ("accurate" or "paper"; see above). Informative once
+  // fields were overridden: ToJson writes every resolved field beside it.
+  std::string profile = "accurate";
   PreprocessOptions preprocess;         // Stage I: steps 3-4.
   SaliencyOptions saliency;             // Stages II-III: steps 5-9 (phi_d = 15, phi_g = 35 deg).
   int max_seeds = 100;                  // n_s, step 10.
   NeighbourhoodOptions neighbourhood;   // Step 11 (r = 0.10 m, n_f = 50).
-  FitOptions fit;                       // Step 12.
+  PatchCloud patch_cloud = PatchCloud::kRaw;  // Steps 11-15 read this depth (preprocess.h).
+  // [px] FindNeighbourhood's smoothing_px (saliency/neighbourhood.h): the step-11 points' light
+  // smoothing, a 5x5 discontinuity-preserving mean depth; 0: none (paper).
+  int patch_smoothing_px = kAccurateSmoothingPx;
+  FitOptions fit = AccurateFitOptions();  // Step 12 (centre kRay; the paper profile: kAuto).
   ValidationOptions validation;         // Steps 13-15 (kappa in [-13.6, 19.7] 1/m, d_max 0.01 m).
   uint64_t seed = 1;                    // Steps 10-11 randomness (deterministic per frame).
+
+  // The options of a profile: "accurate" (the default-constructed options) or "paper". Throws
+  // Error for another name.
+  static PipelineOptions ForProfile(const std::string& name);
+  static bool IsProfile(const std::string& name);  // "accurate" or "paper".
 
   bool Check(std::string* why = nullptr) const;
   // Every resolved value (written into each output so a result says how it was made).
   Json ToJson() const;
-  // Overrides the fields present in `j`; unknown keys are errors naming the key.
+  // Overrides the fields present in `j`; unknown keys are errors naming the key. A "profile" key
+  // first resets every field to that profile's, then the object's other keys apply.
   void UpdateFromJson(const JsonReader& j);
   static PipelineOptions FromJsonFile(const std::string& path);
 };

@@ -113,10 +113,14 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   nopt.seed = options.seed;
   std::vector<Eigen::Vector3d> pts;
   r.patches.reserve(chosen.size());
+  const bool raw = options.patch_cloud == PatchCloud::kRaw;
+  const DepthImage& patch_depth = raw ? frame.depth_m : pre.depth_m;
+  const Intrinsics& patch_intrinsics = raw ? frame.intrinsics : pre.intrinsics;
   for (size_t k = 0; k < chosen.size(); ++k) {
     const Seed& s = sal.seeds[chosen[k]];
-    const Neighbourhood nb = FindNeighbourhood(pre.depth_m, pre.intrinsics, s.point,
-                                               Stream(frame.index, 2, chosen[k]), nopt);
+    const Neighbourhood nb =
+        FindNeighbourhood(patch_depth, patch_intrinsics, s.point, Stream(frame.index, 2, chosen[k]),
+                          nopt, options.patch_smoothing_px);
     if (nb.points.empty()) {
       ++r.no_neighbourhood;
       continue;
@@ -130,7 +134,10 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
     p.neighbourhood_points = static_cast<int>(nb.points.size());
     pts.resize(nb.points.size());
     for (size_t i = 0; i < pts.size(); ++i) pts[i] = nb.points[i].cast<double>();
-    p.fit = FitAndValidatePatch(pts.data(), pts.size(), options.fit, options.validation);
+    // The anchor (kRay): the seed's viewing ray, so the patch describes the ground at the seed.
+    const Eigen::Vector3d anchor = s.point.cast<double>();
+    p.fit = FitAndValidatePatch(pts.data(), pts.size(), options.fit, options.validation, nullptr,
+                                &anchor);
     p.status = AutoStatusFromFit(p.fit.status);
     if (p.status != AutoPatchStatus::kFitFailed)
       p.patch_dong_deg = AngleDeg(p.fit.patch.Normal(), -frame.gravity_in_cam);

@@ -70,8 +70,17 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
   const JsonReader c(cj, config_path);
   c.RejectUnknownKeys({"name", "recordings", "pipeline", "thresholds", "seed", "threads", "scene"});
   const std::string config_dir = fs::absolute(config_path).parent_path().string();
-  PipelineOptions pipeline;
-  if (c.Has("pipeline")) pipeline.UpdateFromJson(c["pipeline"]);
+  if (!eo.profile.empty() && !PipelineOptions::IsProfile(eo.profile))
+    ThrowError("", 0, "--profile", "expected accurate or paper, got '" + eo.profile + "'");
+  PipelineOptions pipeline = PipelineOptions::ForProfile(eo.profile.empty() ? "accurate" : eo.profile);
+  if (c.Has("pipeline")) {
+    const JsonReader p = c["pipeline"];
+    if (!eo.profile.empty() && p.json().is_object() && p.Has("profile") &&
+        p["profile"].String() != eo.profile)
+      p["profile"].Fail("names profile '" + p["profile"].String() + "' but --profile is '" +
+                        eo.profile + "'");
+    pipeline.UpdateFromJson(p);
+  }
   const uint64_t seed = c.Has("seed") ? static_cast<uint64_t>(c["seed"].Integer()) : 1;
   int threads = eo.threads >= 0 ? eo.threads : static_cast<int>(c.Has("threads") ? c["threads"].Integer() : 0);
   ReportOptions ro;

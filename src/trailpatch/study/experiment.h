@@ -23,6 +23,9 @@ namespace trailpatch {
 
 struct ExperimentOptions {
   int threads = -1;  // -1: the config's (default all cores).
+  // "accurate" or "paper" (pipeline/options.h); empty: the config's pipeline.profile, else
+  // accurate. A config whose pipeline names another profile is an error.
+  std::string profile;
   std::string version = "unknown";
   bool progress = true;
 };

@@ -17,6 +17,8 @@ FootstepPatchOptions FootstepOptionsFrom(const PipelineOptions& p) {
   o.preprocess = p.preprocess;
   o.neighbourhood = p.neighbourhood;
   o.neighbourhood.seed = p.seed;
+  o.patch_cloud = p.patch_cloud;
+  o.patch_smoothing_px = p.patch_smoothing_px;
   o.fit = p.fit;
   o.validation = p.validation;
   o.saliency = p.saliency;
@@ -55,14 +57,7 @@ Json RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string
     // ProcessFrame does): fresh multi-megabyte images cost more in page faults and zeroing than
     // the fits. Every field is rebuilt for each frame, so results do not depend on what ran before.
     thread_local PreparedFrame prepared;
-    prepared.frame_index = fr.frame.index;
-    prepared.intrinsics = fr.frame.intrinsics;
-    prepared.has_gravity = fr.frame.gravity_in_cam.allFinite();
-    prepared.gravity_in_cam = prepared.has_gravity
-                                  ? Eigen::Vector3d(fr.frame.gravity_in_cam.normalized())
-                                  : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-    Preprocess(fr.frame.depth_m, fr.frame.intrinsics, fo.preprocess, &prepared.pre);
-    prepared.down_moments.Build(prepared.pre.down_cloud);
+    PrepareFrame(fr.frame, fo, &prepared);
     for (size_t i : steps) {
       const Footstep& s = ann.footsteps[i];
       const FootstepPatch fp = FitFootstepPatch(prepared, s.pixel, static_cast<uint64_t>(s.id), fo);
