@@ -86,20 +86,16 @@ class DepthSource {
   const PixelBackProjector project_;
 };
 
-// C read from a depth image with every point replaced by its smoothed version (see
-// FindNeighbourhood's smoothing_px): the connectivity-gated mean depth of its (2 h + 1)^2
-// window, computed when the search reads the pixel.
-class SmoothedDepthSource {
+// A point of C replaced by its smoothed version (see FindNeighbourhood's smoothing_px): the
+// connectivity-gated mean depth of its (2 h + 1)^2 window, on its own pixel's ray.
+class PointSmoother {
  public:
-  SmoothedDepthSource(const DepthImage& depth, const Intrinsics& k, int h,
-                      const NeighbourhoodOptions& o)
+  PointSmoother(const DepthImage& depth, const Intrinsics& k, int h, const NeighbourhoodOptions& o)
       : depth_(depth),
         project_(k),
         h_(h),
         min_edge_(static_cast<float>(o.min_edge_m)),
         edge_per_z_(static_cast<float>(o.edge_footprints / std::min(k.fx, k.fy))) {}
-  int width() const { return depth_.width; }
-  int height() const { return depth_.height; }
   Eigen::Vector3f at(int u0, int v0) const {
     const float z0 = depth_(u0, v0);
     const Eigen::Vector3f p0 = project_.Point(u0, project_.RowFactor(v0), z0);
@@ -121,7 +117,6 @@ class SmoothedDepthSource {
     }
     return project_.Point(u0, project_.RowFactor(v0), static_cast<float>(sum / count));
   }
-  void Prefetch(int u, int v) const { __builtin_prefetch(&depth_(u, v)); }
 
  private:
   const DepthImage& depth_;
@@ -409,10 +404,13 @@ Neighbourhood FindNeighbourhood(const DepthImage& depth, const Intrinsics& intri
   CheckInputs(depth.width, depth.height, depth.data.size(), "depth image", intrinsics, options);
   if (smoothing_px < 0 || smoothing_px > kMaxSmoothingPx)
     ThrowError("", 0, "smoothing_px", "expected 0.." + std::to_string(kMaxSmoothingPx));
-  if (smoothing_px > 0)
-    return Find(SmoothedDepthSource(depth, intrinsics, smoothing_px, options), intrinsics, centre,
-                stream, options);
-  return Find(DepthSource(depth, intrinsics), intrinsics, centre, stream, options);
+  Neighbourhood h = Find(DepthSource(depth, intrinsics), intrinsics, centre, stream, options);
+  if (smoothing_px > 0) {
+    const PointSmoother smooth(depth, intrinsics, smoothing_px, options);
+    for (size_t i = 0; i < h.pixels.size(); ++i)
+      h.points[i] = smooth.at(h.pixels[i].x(), h.pixels[i].y());
+  }
+  return h;
 }
 
 Eigen::Vector3f SmoothedPoint(const DepthImage& depth, const Intrinsics& intrinsics, int u, int v,
@@ -421,7 +419,7 @@ Eigen::Vector3f SmoothedPoint(const DepthImage& depth, const Intrinsics& intrins
     const PixelBackProjector bp(intrinsics);
     return bp.Point(u, bp.RowFactor(v), depth(u, v));
   }
-  return SmoothedDepthSource(depth, intrinsics, smoothing_px, options).at(u, v);
+  return PointSmoother(depth, intrinsics, smoothing_px, options).at(u, v);
 }
 
 std::vector<Neighbourhood> FindNeighbourhoods(const OrganizedCloud& cloud,

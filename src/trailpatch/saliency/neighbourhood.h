@@ -76,15 +76,16 @@ Neighbourhood FindNeighbourhood(const OrganizedCloud& cloud, const Intrinsics& i
 // result bit for bit, without building C (points are back-projected as the search reads them).
 //
 // smoothing_px = h > 0 (the accurate profile's light denoising of the unfiltered depth,
-// kAccurateSmoothingPx there)
-// searches and returns C' instead, where each point of C is replaced, on its own pixel's ray, by
-// the back-projection of the mean depth of the valid pixels of its (2 h + 1)^2 window that the
-// connectivity rule above joins to it directly (3D distance <= max(min_edge_m, edge_footprints a
-// z / f), a their pixel distance): a box filter that does not average across depth
-// discontinuities, computed only for the pixels the search reads. Unbiased on a plane; on a
-// curved surface it shifts depth by ~h (h + 1) / 3 of the depth's second difference per pixel
-// (0.3 mm for a 5 cm radius of curvature at 1.6 m, h = 2), where the 15 px bilateral filter
-// flattens rock tops; it divides the pixel-independent noise by up to 2 h + 1.
+// kAccurateSmoothingPx there): the search runs on C as above, then each chosen point is replaced,
+// on its own pixel's ray, by the back-projection of the mean depth of the valid pixels of its
+// (2 h + 1)^2 window that the connectivity rule above joins to it directly (3D distance <=
+// max(min_edge_m, edge_footprints a z / f), a their pixel distance): a box filter that does not
+// average across depth discontinuities, computed only for the n_f points the fit reads. Unbiased
+// on a plane; on a curved surface it shifts depth by ~h (h + 1) / 3 of the depth's second
+// difference per pixel (0.3 mm for a 5 cm radius of curvature at 1.6 m, h = 2), where the 15 px
+// bilateral filter flattens rock tops; it divides the pixel-independent noise by up to 2 h + 1.
+// (Searching the smoothed cloud instead measured the same on the curved-spot truth test at four
+// times stage IV's cost.)
 constexpr int kMaxSmoothingPx = 3;
 constexpr int kAccurateSmoothingPx = 2;  // The accurate profile's (pipeline/options.h).
 Neighbourhood FindNeighbourhood(const DepthImage& depth, const Intrinsics& intrinsics,
