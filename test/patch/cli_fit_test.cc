@@ -202,6 +202,32 @@ TEST(CliFit, BadInputGivesOneLineNamingFileLineAndField) {
   expect_all(ErrorLine("--points " + dir + "/missing.csv"), {"missing.csv"});
   expect_all(ErrorLine(""), {"--points"});
   expect_all(ErrorLine("--points " + WriteCsv(dir) + " --center middle"), {"--center", "middle"});
+  expect_all(ErrorLine("--points " + WriteCsv(dir) + " --center ray --anchor 0,1"),
+             {"--anchor", "three finite numbers", "0,1"});
+  expect_all(ErrorLine("--points " + WriteCsv(dir) + " --center ray --anchor 0,x,1"), {"--anchor"});
+  expect_all(ErrorLine("--points " + WriteCsv(dir) + " --anchor 0,0,1"),
+             {"--anchor", "only with --center ray"});
+}
+
+// --center ray --anchor: the vertex on the anchor's viewing ray (the accurate profile's model).
+TEST(CliFit, RayCenterPutsTheVertexOnTheAnchorsRay) {
+  const std::string dir = test::ScratchDir("cli_fit_ray");
+  const Patch t = Truth();
+  const Eigen::Vector3d a = 0.7 * t.c;  // On the ray through the true vertex.
+  const Json j = RunJson("--points " + WriteCsv(dir) + " --json --center ray --anchor " +
+                         Fixed(a.x()) + "," + Fixed(a.y()) + "," + Fixed(a.z()));
+  ExpectTruth(j, 1e-6);
+  const Eigen::Vector3d c(j["center"][0].get<double>(), j["center"][1].get<double>(),
+                          j["center"][2].get<double>());
+  EXPECT_LT((c - t.c).norm(), 1e-6);
+  // Without an anchor the ray goes through the centroid: the vertex is near where it meets the
+  // surface (a paraboloid with its vertex off the true one fits the points only approximately:
+  // 12 um off here).
+  const Json k = RunJson("--points " + WriteCsv(dir) + " --json --center ray");
+  EXPECT_EQ(k["status"], "ok");
+  const Eigen::Vector3d c2(k["center"][0].get<double>(), k["center"][1].get<double>(),
+                           k["center"][2].get<double>());
+  EXPECT_LT(std::abs(t.ImplicitWorld(c2)), 1e-4);
 }
 
 // The reader on its own: the same points from every format.

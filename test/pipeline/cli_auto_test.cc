@@ -1,9 +1,11 @@
 // End-to-end: `trailpatch auto` on the real PCLZF frames and on a TUM directory.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "test_util.h"
+#include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/json_io.h"
 
@@ -73,6 +75,60 @@ TEST(CliAuto, BadArgumentsGiveOneLineErrors) {
                              &log),
             2);
   EXPECT_NE(log.find(cfg + ": max_seed: unknown key"), std::string::npos) << log;
+  EXPECT_EQ(test::RunCommand(test::CliPath() + " auto --recording " + dir +
+                                 " --out /tmp/x.json --profile fast",
+                             &log),
+            2);
+  EXPECT_EQ(log, "error: --profile: expected accurate or paper, got 'fast'\n");
+  WriteFileAtomic(cfg, "{\"profile\": \"accurate\", \"max_seeds\": 3}");
+  EXPECT_EQ(test::RunCommand(test::CliPath() + " auto --recording " + dir +
+                                 " --out /tmp/x.json --profile paper --config " + cfg,
+                             &log),
+            2);
+  EXPECT_EQ(log, "error: " + cfg +
+                     ": profile: names profile 'accurate' but --profile is 'paper'\n");
+}
+
+// --profile paper is the paper's method: stage IV on the filtered cloud, centroid-line vertex;
+// the default (accurate) profile fits the unfiltered, lightly smoothed points with the vertex on
+// the seed's ray, so its patch centres project onto the seed pixels.
+TEST(CliAuto, ProfilesAreRecordedAndTheAccurateVertexIsOnTheSeedsRay) {
+  const std::string dir = test::RequireShared("pcl-testdata/test/grabber_sequences/pclzf");
+  const std::string scratch = test::ScratchDir("cli_auto_profiles");
+  std::string log;
+  for (const std::string profile : {"accurate", "paper"}) {
+    ASSERT_EQ(test::RunCommand(test::CliPath() + " auto --recording " + dir + " --out " + scratch +
+                                   "/" + profile + ".json --frames 0 --profile " + profile,
+                               &log),
+              0)
+        << log;
+  }
+  const Json a = ReadJsonFile(scratch + "/accurate.json");
+  const Json p = ReadJsonFile(scratch + "/paper.json");
+  EXPECT_EQ(a["options"]["profile"], "accurate");
+  EXPECT_EQ(a["options"]["fit"]["center"], "ray");
+  EXPECT_EQ(p["options"]["profile"], "paper");
+  EXPECT_EQ(p["options"]["patch_cloud"], "filtered");
+  const Intrinsics k;  // The PCLZF frames use the Kinect defaults.
+  int on_ray = 0, off_ray = 0;
+  for (const Json* j : {&a, &p})
+    for (const Json& patch : (*j)["frames"][0]["patches"]) {
+      if (patch["status"] != "valid") continue;
+      const Eigen::Vector3d c(patch["center"][0].get<double>(), patch["center"][1].get<double>(),
+                              patch["center"][2].get<double>());
+      double u = 0, v = 0;
+      ASSERT_TRUE(k.Project(c, &u, &v));
+      // The seed is D's pixel centre in full resolution; its ray and the vertex's agree.
+      const double d = std::hypot(u - patch["pixel"][0].get<double>(), v - patch["pixel"][1].get<double>());
+      if (j == &a) {
+        EXPECT_LT(d, 1e-3) << DumpJson(patch);
+        ++on_ray;
+      } else if (d > 2.0) {
+        ++off_ray;
+      }
+    }
+  EXPECT_GT(on_ray, 50);
+  EXPECT_GT(off_ray, 0) << "the centroid line should move some vertices off their seeds";
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ std::string ErrorOf(const std::function<void()>& fn) {
   return "";
 }
 
+// Stages I-III and the numbers of stage IV are the paper's in every profile.
 TEST(PipelineOptions, DefaultsAreThePapers) {
   const PipelineOptions o;
   EXPECT_TRUE(o.Check());
@@ -65,6 +66,59 @@ TEST(PipelineOptions, UnknownKeysAndBadValuesNameTheField) {
   const Json type = ParseJson(R"({"validation": {"check_coverage": "yes"}})", "c.json");
   EXPECT_EQ(ErrorOf([&] { o.UpdateFromJson(JsonReader(type, "c.json")); }),
             "c.json: validation.check_coverage: expected true or false, got string");
+}
+
+// The two profiles (issue 13): accurate, the default, differs from paper in stage IV only.
+TEST(PipelineOptions, ProfilesDifferInStageFourOnly) {
+  const PipelineOptions acc;
+  const PipelineOptions paper = PipelineOptions::ForProfile("paper");
+  EXPECT_EQ(acc.profile, "accurate");
+  EXPECT_EQ(DumpJson(PipelineOptions::ForProfile("accurate").ToJson()), DumpJson(acc.ToJson()));
+  EXPECT_EQ(acc.patch_cloud, PatchCloud::kRaw);
+  EXPECT_EQ(acc.patch_smoothing_px, kAccurateSmoothingPx);
+  EXPECT_EQ(acc.fit.center, CenterMode::kRay);
+  EXPECT_GT(acc.fit.ray_kernel_m, 0.0);
+  EXPECT_EQ(paper.profile, "paper");
+  EXPECT_EQ(paper.patch_cloud, PatchCloud::kFiltered);
+  EXPECT_EQ(paper.patch_smoothing_px, 0);
+  EXPECT_EQ(paper.fit.center, CenterMode::kAuto);
+  EXPECT_EQ(paper.fit.ray_kernel_m, 0.0);
+  EXPECT_TRUE(paper.Check());
+  // Everything else is the same.
+  Json a = acc.ToJson(), p = paper.ToJson();
+  for (Json* j : {&a, &p}) {
+    for (const char* k : {"profile", "patch_cloud", "patch_smoothing_px"}) j->erase(k);
+    (*j)["fit"].erase("center");
+    (*j)["fit"].erase("ray_kernel_m");
+  }
+  EXPECT_EQ(DumpJson(a), DumpJson(p));
+  EXPECT_NE(ErrorOf([] { PipelineOptions::ForProfile("fast"); }).find("profile"), std::string::npos);
+}
+
+// "profile" in a config resets every field to that profile's, then the other keys apply.
+TEST(PipelineOptions, AConfigsProfileResetsThenItsKeysApply) {
+  PipelineOptions o;
+  o.max_seeds = 7;
+  const Json j = ParseJson(R"({"profile": "paper", "fit": {"center": "ray"}, "patch_cloud": "raw"})",
+                           "c.json");
+  o.UpdateFromJson(JsonReader(j, "c.json"));
+  EXPECT_EQ(o.profile, "paper");
+  EXPECT_EQ(o.max_seeds, 100);  // Reset by the profile.
+  EXPECT_EQ(o.fit.center, CenterMode::kRay);
+  EXPECT_EQ(o.patch_cloud, PatchCloud::kRaw);
+  EXPECT_EQ(o.patch_smoothing_px, 0);  // The paper profile's, not overridden.
+  const Json bad = ParseJson(R"({"profile": "fast"})", "c.json");
+  EXPECT_EQ(ErrorOf([&] { o.UpdateFromJson(JsonReader(bad, "c.json")); }),
+            "c.json: profile: expected accurate or paper, got 'fast'");
+  const Json cloud = ParseJson(R"({"patch_cloud": "smooth"})", "c.json");
+  EXPECT_EQ(ErrorOf([&] { o.UpdateFromJson(JsonReader(cloud, "c.json")); }),
+            "c.json: patch_cloud: expected filtered or raw");
+  const Json smooth = ParseJson(R"({"patch_smoothing_px": 9})", "c.json");
+  EXPECT_NE(ErrorOf([&] { o.UpdateFromJson(JsonReader(smooth, "c.json")); }).find("patch_smoothing_px"),
+            std::string::npos);
+  const Json center = ParseJson(R"({"fit": {"center": "vertex"}})", "c.json");
+  EXPECT_EQ(ErrorOf([&] { o.UpdateFromJson(JsonReader(center, "c.json")); }),
+            "c.json: fit.center: expected auto, free, centroid_line or ray");
 }
 
 TEST(Thresholds, ReadAndApply) {

@@ -3,7 +3,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtr
 
 trailpatch_add_test(saliency_test
   SRCS bilateral_test.cc downsample_test.cc normals_test.cc saliency_test.cc
-       neighbourhood_test.cc
+       neighbourhood_test.cc smoothing_test.cc
   DEPS trailpatch_saliency)
 target_include_directories(saliency_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(saliency_test PRIVATE ${PCL_LIBRARIES})

@@ -80,9 +80,10 @@ Neighbourhood FindNeighbourhood(const OrganizedCloud& cloud, const Intrinsics& i
 // on its own pixel's ray, by the back-projection of the mean depth of the valid pixels of its
 // (2 h + 1)^2 window that the connectivity rule above joins to it directly (3D distance <=
 // max(min_edge_m, edge_footprints a z / f), a their pixel distance): a box filter that does not
-// average across depth discontinuities, computed only for the n_f points the fit reads. Unbiased
-// on a plane; on a curved surface it shifts depth by ~h (h + 1) / 3 of the depth's second
-// difference per pixel (0.3 mm for a 5 cm radius of curvature at 1.6 m, h = 2), where the 15 px
+// average across depth discontinuities, computed only for the n_f points the fit reads. It shifts
+// depth by ~h (h + 1) / 3 of the depth's second difference per pixel: micrometres on a plane
+// (whose depth is 1 / (linear in the pixel)), 0.3 mm for a 5 cm radius of curvature at 1.6 m
+// (h = 2), nearly the same offset for all the points of a patch; where the 15 px
 // bilateral filter flattens rock tops; it divides the pixel-independent noise by up to 2 h + 1.
 // (Searching the smoothed cloud instead measured the same on the curved-spot truth test at four
 // times stage IV's cost.)
