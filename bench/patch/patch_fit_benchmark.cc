@@ -52,17 +52,30 @@ void Report(benchmark::State& state, int ok, long iterations) {
   state.counters["lm_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 
+// The seed-like anchor of a neighbourhood: its point nearest the centroid (the pipeline anchors
+// the ray at the seed, the centre of the neighbourhood's ball).
+Eigen::Vector3d Anchor(const std::vector<Eigen::Vector3d>& h) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& p : h) m += p;
+  m /= static_cast<double>(h.size());
+  size_t best = 0;
+  for (size_t i = 1; i < h.size(); ++i)
+    if ((h[i] - m).squaredNorm() < (h[best] - m).squaredNorm()) best = i;
+  return h[best];
+}
+
 // Steps 12 + 14 + 15: FitPatch with the default options (FitOptions' centre kAuto, the paper
-// profile's) or, with `ray`, the accurate profile's vertex on the ray through the neighbourhood's
-// first point (the pipeline anchors it at the seed, which is a point of the neighbourhood too).
+// profile's) or, with `ray`, the accurate profile's vertex on the ray through Anchor().
 void FitWith(benchmark::State& state, const FitOptions& options, bool ray) {
   const Data& d = GetData();
+  std::vector<Eigen::Vector3d> anchors;
+  for (const auto& h : d.hoods) anchors.push_back(Anchor(h));
   size_t i = 0;
   int ok = 0;
   long its = 0;
   for (auto _ : state) {
     const std::vector<Eigen::Vector3d>& h = d.hoods[i];
-    const PatchFit fit = FitPatch(h.data(), h.size(), options, nullptr, ray ? &h[0] : nullptr);
+    const PatchFit fit = FitPatch(h.data(), h.size(), options, nullptr, ray ? &anchors[i] : nullptr);
     benchmark::DoNotOptimize(fit.patch.k.data());
     ok += fit.ok();
     its += fit.iterations;
@@ -73,6 +86,11 @@ void FitWith(benchmark::State& state, const FitOptions& options, bool ray) {
 
 void FitDefault(benchmark::State& state) { FitWith(state, FitOptions(), false); }
 void FitRay(benchmark::State& state) { FitWith(state, AccurateFitOptions(), true); }
+void FitRayNoKernel(benchmark::State& state) {
+  FitOptions o = AccurateFitOptions();
+  o.ray_kernel_m = 0.0;
+  FitWith(state, o, true);
+}
 
 // The same with the IROS 2011 weighted fit and the parameter covariance.
 void FitWeightedCovariance(benchmark::State& state) {
@@ -147,6 +165,7 @@ void CeresFree(benchmark::State& state) {
 
 BENCHMARK(FitDefault)->Name("fit50/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(FitRay)->Name("fit50_ray/ours")->Unit(benchmark::kMicrosecond);
+BENCHMARK(FitRayNoKernel)->Name("fit50_ray_no_kernel/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(FitWeightedCovariance)->Name("fit50_weighted_covariance/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(EuclideanResidual)->Name("euclidean_residual50/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(CoverageOnly)->Name("coverage50/ours")->Unit(benchmark::kMicrosecond);
