@@ -1037,7 +1037,7 @@ bool FitOptions::Check(std::string* why) const {
 FitOptions AccurateFitOptions() {
   FitOptions f;
   f.center = CenterMode::kRay;
-  f.ray_kernel_m = 0.025;
+  f.ray_kernel_m = 0.02;
   return f;
 }
 

@@ -8,7 +8,7 @@
 //                           tops and bend normals near them; it stays where it belongs, in the
 //                           stage III normals), each point its 5x5 discontinuity-preserving mean
 //                           (patch_smoothing_px 2), with the vertex on the seed's (the
-//                           footstep's) viewing ray and a 2.5 cm Gaussian kernel about it
+//                           footstep's) viewing ray and a 2 cm Gaussian kernel about it
 //                           (CenterMode::kRay, fit.ray_kernel_m), so a patch describes the
 //                           ground where the foot is;
 //   paper                   exactly the paper's method as this project built it first: stage IV
