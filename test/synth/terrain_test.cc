@@ -162,7 +162,7 @@ void CheckAgainstFiniteDifferences(const Terrain& t, uint64_t seed, double x0, d
 }
 
 TEST(TerrainTest, DerivativesAndCurvaturesMatchFiniteDifferences) {
-  for (const std::string kind : {"rocks", "steps", "slope"}) {
+  for (const std::string kind : {"rocks", "steps", "slope", "trail"}) {
     SCOPED_TRACE(kind);
     TerrainOptions o;
     o.kind = kind;
@@ -176,7 +176,7 @@ TEST(TerrainTest, DerivativesAndCurvaturesMatchFiniteDifferences) {
 // The renderer's correctness rests on these: |grad h| <= SlopeBound(box) and
 // ||Hess h||_2 <= HessianBound(box) everywhere in the box.
 TEST(TerrainTest, BoxBoundsHold) {
-  for (const std::string kind : {"rocks", "steps", "slope"}) {
+  for (const std::string kind : {"rocks", "steps", "slope", "trail"}) {
     TerrainOptions o;
     o.kind = kind;
     o.x_min_m = -1;
@@ -189,10 +189,13 @@ TEST(TerrainTest, BoxBoundsHold) {
       const double x0 = rng.Uniform(0, 7), y0 = rng.Uniform(-2.5, 2.5);
       const double slope = t.SlopeBound(x0, x0 + size, y0, y0 + size);
       const double hess = t.HessianBound(x0, x0 + size, y0, y0 + size);
-      ASSERT_LE(slope, t.SlopeBound() + 1e-9);
+      // The global bound is the largest sum over the rocks covering one cell, which a large box
+      // on the densely packed trail collects more than: there it is checked point by point.
+      if (kind != "trail") ASSERT_LE(slope, t.SlopeBound() + 1e-9) << kind << " box " << b;
       for (int k = 0; k < 50; ++k) {
         const TerrainPoint p = t.Evaluate(x0 + rng.Uniform() * size, y0 + rng.Uniform() * size, true);
         ASSERT_LE(p.gradient.norm(), slope * (1 + 1e-9) + 1e-12) << kind << " box " << b;
+        ASSERT_LE(p.gradient.norm(), t.SlopeBound() * (1 + 1e-9) + 1e-12) << kind << " box " << b;
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(p.hessian);
         ASSERT_LE(es.eigenvalues().cwiseAbs().maxCoeff(), hess * (1 + 1e-9) + 1e-12) << kind << " box " << b;
       }
@@ -249,6 +252,152 @@ TEST(TerrainTest, GenerateRespectsRangesAndKinds) {
   EXPECT_NE(GenerateTerrain(TerrainOptions{}, 4).ToJson(), rocks.ToJson());
 }
 
+// The trail profile Z(x) + G(x) phi(y): cubic B-splines reproduce quadratics, so controls
+// Z_i = k s^2 / 2 (i^2 - 1/3) give Z = k/2 (x - x0)^2 exactly inside the control range (the
+// basis has variance 1/3); a constant G_i = c gives the cross-slope c phi(y) with
+// phi = y - 2 y^3 / (3 Y^2) + y^5 / (5 Y^4) for |y| <= Y, +-8 Y / 15 beyond.
+TEST(TerrainTest, TrailProfileKnownAnswer) {
+  TerrainDefinition d;
+  d.kind = "trail";
+  const double k = 0.8, s = 1.5, c = 0.05, Y = 3.0, x0 = -4.0;
+  d.profile.x0_m = x0;
+  d.profile.spacing_m = s;
+  d.profile.cross_reach_m = Y;
+  for (int i = 0; i < 12; ++i) {
+    d.profile.heights_m.push_back(0.5 * k * s * s * (i * i - 1.0 / 3));
+    d.profile.cross_slopes.push_back(c);
+  }
+  const Terrain t(d);
+  Rng rng(test::BaseSeed(), 31);
+  for (int n = 0; n < 2000; ++n) {
+    // Cells [1, 10) have all four controls in range.
+    const double x = x0 + s * rng.Uniform(1.0, 9.999), y = rng.Uniform(-8, 8);
+    const double u = std::clamp(y / Y, -1.0, 1.0);
+    const double phi = Y * (u - 2 * std::pow(u, 3) / 3 + std::pow(u, 5) / 5);
+    const TerrainPoint p = t.Evaluate(x, y, true);
+    ASSERT_NEAR(p.height_m, 0.5 * k * (x - x0) * (x - x0) + c * phi, 1e-12) << x << " " << y;
+    ASSERT_NEAR(p.gradient.x(), k * (x - x0), 1e-12);
+    ASSERT_NEAR(p.gradient.y(), c * (1 - u * u) * (1 - u * u), 1e-14);
+    ASSERT_NEAR(p.hessian(0, 0), k, 1e-11);
+    ASSERT_NEAR(p.hessian(0, 1), 0.0, 1e-12);
+    ASSERT_NEAR(p.hessian(1, 1), -4 * c * u / Y * (1 - u * u), 1e-14);
+  }
+  EXPECT_NEAR(t.Evaluate(x0 + 5 * s, 2 * Y, false).height_m, 0.5 * k * 25 * s * s + c * 8 * Y / 15, 1e-12);
+  // Beyond the controls the profile levels out (clamped controls): flat far before and after.
+  EXPECT_NEAR(t.Evaluate(x0 - 10 * s, 0.3, false).gradient.x(), 0.0, 1e-12);
+  EXPECT_NEAR(t.Evaluate(x0 + 20 * s, 0.3, false).gradient.x(), 0.0, 1e-12);
+  // Bounds: |grad| <= hypot(D1(Z) + D1(G) Y, max |G|) with D1(Z) = k s (n - 1.5) here.
+  EXPECT_LE(std::abs(t.Evaluate(x0 + 9.9 * s, 0, false).gradient.x()), t.SlopeBound());
+  EXPECT_LE(t.SlopeBound(), std::hypot(k * s * 10.5 + 1e-9, c) + 1e-9);
+}
+
+// Kind "trail": grades and cross-slopes that change along the trail, sharp rock tops, ridges
+// (convex across, nearly straight along), concave ground between packed stones, sharp ledges.
+TEST(TerrainTest, TrailHasGradesRockTopsRidgesAndConcaveGaps) {
+  const uint64_t seed = test::BaseSeed();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  TerrainOptions o;
+  o.kind = "trail";
+  o.x_min_m = -2;
+  o.x_max_m = 20;
+  const TerrainDefinition d = GenerateTerrain(o, seed);
+  ASSERT_FALSE(d.profile.empty());
+  // Grades along the centre line and cross-slopes from the profile alone.
+  TerrainDefinition profile_only;
+  profile_only.kind = "trail";
+  profile_only.profile = d.profile;
+  const Terrain profile(profile_only);
+  double grade_max = 0, cross_max = 0, grade_min = 90;
+  for (double x = 0; x < 18; x += 0.05) {
+    const Eigen::Vector2d g = profile.Evaluate(x, 0, false).gradient;
+    grade_max = std::max(grade_max, std::abs(std::atan(g.x())) * 180 / kPi);
+    grade_min = std::min(grade_min, std::abs(std::atan(g.x())) * 180 / kPi);
+    cross_max = std::max(cross_max, std::abs(std::atan(g.y())) * 180 / kPi);
+  }
+  EXPECT_GE(grade_max, 8.0);
+  EXPECT_LE(grade_max, o.trail.grade_max_deg + 1e-9);
+  EXPECT_LT(grade_min, grade_max - 4.0);  // The grade changes along the trail.
+  EXPECT_GE(cross_max, 1.5);
+  EXPECT_LE(cross_max, o.trail.cross_slope_max_deg + 1e-9);
+  // Ledges: sharp-ish step edges.
+  ASSERT_GE(d.steps.size(), 4u);
+  for (const StepEdge& e : d.steps) {
+    EXPECT_LE(e.width_m, o.trail.ledge_width_max_m);
+    EXPECT_GE(std::abs(e.rise_m), o.trail.ledge_rise_min_m);
+  }
+  // Curvatures on a 1 cm grid of the walking band.
+  const Terrain t(d);
+  size_t n = 0, tops = 0, ridge = 0, concave = 0;
+  for (double x = 0; x < 12; x += 0.01)
+    for (double y = -0.5; y <= 0.5; y += 0.01) {
+      const SurfaceTruth s = t.Truth(x, y);
+      ++n;
+      tops += s.kmin <= -15 && s.kmax < 0;                  // Rock tops, radius <= 6.7 cm.
+      ridge += s.kmin <= -5 && std::abs(s.kmax) <= 1.0;    // Cylinder-like crests.
+      concave += s.kmax >= 5;                               // Between packed stones.
+    }
+  EXPECT_GT(tops, n / 200) << tops << " of " << n;
+  EXPECT_GT(ridge, n / 500) << ridge << " of " << n;
+  EXPECT_GT(concave, n / 10) << concave << " of " << n;
+  // Ridges are elongated domes: on the crest of each, convex across and nearly straight along.
+  size_t crests = 0;
+  for (const Rock& r : d.rocks) {
+    if (r.radius_minor_m > o.trail.ridge_aspect_max * r.radius_major_m + 1e-12) continue;
+    TerrainDefinition one;
+    one.kind = "trail";
+    one.rocks = {r};
+    const SurfaceTruth s = Terrain(one).Truth(r.x_m, r.y_m);
+    EXPECT_NEAR(s.kmin, -6 * r.height_m / (r.radius_minor_m * r.radius_minor_m), 1e-9);
+    EXPECT_LE(s.kmin, -5.0);
+    EXPECT_LT(std::abs(s.kmax), 0.2 * std::abs(s.kmin));
+    ++crests;
+  }
+  EXPECT_GT(crests, 20u);
+}
+
+TEST(TerrainTest, TrailGenerationIsDeterministic) {
+  TerrainOptions o;
+  o.kind = "trail";
+  o.x_min_m = -2;
+  o.x_max_m = 12;
+  const Json a = GenerateTerrain(o, 5).ToJson();
+  EXPECT_EQ(GenerateTerrain(o, 5).ToJson(), a);
+  EXPECT_NE(GenerateTerrain(o, 6).ToJson(), a);
+  EXPECT_EQ(a["kind"], "trail");
+}
+
+TEST(TerrainTest, TrailOptionErrorsNameTheField) {
+  std::string why;
+  TerrainOptions o;
+  EXPECT_TRUE(o.Check(&why)) << why;
+  o.trail.stone_radius_max_m = 0.01;  // Below the minimum.
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("terrain.trail.stone_radius_min_m"), std::string::npos) << why;
+  EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  try {
+    GenerateTerrain(o, 1);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("terrain.trail.stone_radius_min_m"), std::string::npos) << e.what();
+  }
+  TerrainOptions wide;
+  wide.trail.ledge_spacing_min_m = 0.05;  // Closer than 10 ledge widths.
+  EXPECT_FALSE(wide.Check(&why));
+  EXPECT_NE(why.find("terrain.trail.ledge_spacing_min_m"), std::string::npos) << why;
+  TerrainOptions steep;
+  steep.trail.grade_max_deg = 60;
+  EXPECT_FALSE(steep.Check(&why));
+  EXPECT_NE(why.find("terrain.trail.grade_max_deg"), std::string::npos) << why;
+  // A definition whose profile lists differ in length.
+  TerrainDefinition d;
+  d.kind = "trail";
+  d.profile.heights_m = {0, 0.1, 0.2};
+  d.profile.cross_slopes = {0, 0.1};
+  EXPECT_FALSE(d.Check(&why));
+  EXPECT_NE(why.find("profile.cross_slopes"), std::string::npos) << why;
+  EXPECT_THROW(Terrain{d}, Error);
+}
+
 TEST(TerrainTest, JsonRoundTripIsBitExact) {
   TerrainOptions o;
   o.kind = "steps";
@@ -265,6 +414,39 @@ TEST(TerrainTest, JsonRoundTripIsBitExact) {
     ASSERT_EQ(a.gradient, b.gradient);
     ASSERT_EQ(a.hessian, b.hessian);
   }
+}
+
+// The trail kind (a profile: format_version 2) round-trips bit for bit; a terrain without a
+// profile is still written as version 1, byte for byte as before version 2.
+TEST(TerrainTest, TrailJsonRoundTripIsBitExactAndVersioned) {
+  TerrainOptions o;
+  o.kind = "trail";
+  o.x_min_m = -2;
+  o.x_max_m = 15;
+  const Terrain t(GenerateTerrain(o, 11));
+  const std::string dir = test::ScratchDir("terrain_json_trail");
+  t.WriteJsonFile(dir + "/terrain.json");
+  const Json j = ReadJsonFile(dir + "/terrain.json");
+  EXPECT_EQ(j["format_version"], 2);
+  EXPECT_EQ(j["kind"], "trail");
+  ASSERT_TRUE(j.contains("profile"));
+  const Terrain back = Terrain::ReadJsonFile(dir + "/terrain.json");
+  EXPECT_EQ(back.ToJson(), t.ToJson());
+  Rng rng(test::BaseSeed(), 3);
+  for (int i = 0; i < 5000; ++i) {
+    const double x = rng.Uniform(-3, 18), y = rng.Uniform(-4, 4);
+    const TerrainPoint a = t.Evaluate(x, y, true), b = back.Evaluate(x, y, true);
+    ASSERT_EQ(a.height_m, b.height_m);
+    ASSERT_EQ(a.gradient, b.gradient);
+    ASSERT_EQ(a.hessian, b.hessian);
+  }
+  EXPECT_EQ(back.SlopeBound(), t.SlopeBound());
+  EXPECT_EQ(back.HessianBound(1, 1.2, -0.1, 0.1), t.HessianBound(1, 1.2, -0.1, 0.1));
+  // Without a profile: version 1, no "profile" key.
+  o.kind = "rocks";
+  const Json rocks = Terrain(GenerateTerrain(o, 11)).ToJson();
+  EXPECT_EQ(rocks["format_version"], 1);
+  EXPECT_FALSE(rocks.contains("profile"));
 }
 
 std::string ErrorOf(const std::string& json_text) {
@@ -312,6 +494,18 @@ TEST(TerrainTest, BadDefinitionsGiveOneLineErrors) {
     Json bad = j;
     bad["format_version"] = 7;
     EXPECT_NE(ErrorOf(bad.dump()).find("format_version"), std::string::npos);
+  }
+  {
+    Json bad = j;  // Version 1 has no profile.
+    bad["profile"] = {{"x0_m", 0}, {"spacing_m", 1}, {"cross_reach_m", 4}, {"heights_m", {0, 1}}, {"cross_slopes", {0, 0}}};
+    const std::string e = ErrorOf(bad.dump());
+    EXPECT_NE(e.find("profile"), std::string::npos) << e;
+    bad["format_version"] = 2;  // Version 2 reads it.
+    EXPECT_EQ(ErrorOf(bad.dump()), "");
+    bad["profile"]["cross_slopes"] = {0};
+    EXPECT_NE(ErrorOf(bad.dump()).find("profile.cross_slopes"), std::string::npos);
+    bad.erase("profile");  // Version 2 requires it.
+    EXPECT_NE(ErrorOf(bad.dump()).find("profile"), std::string::npos);
   }
   {
     Json bad = j;

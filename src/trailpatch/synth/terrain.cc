@@ -16,11 +16,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kTerrainFormat = "trailpatch-synth-terrain";
-constexpr int kTerrainFormatVersion = 1;
+// Version 2 added "profile"; terrains without one are still written as version 1.
+constexpr int kTerrainFormatVersion = 2;
 // Rng stream of the terrain draw (frames use streams 0..N-1).
 constexpr uint64_t kTerrainStream = 0x7465727261696eull;  // "terrain"
 // Limits that keep a corrupt terrain.json from asking for absurd memory.
-constexpr size_t kMaxRocks = 2000000, kMaxWaves = 64, kMaxSteps = 200000;
+constexpr size_t kMaxRocks = 2000000, kMaxWaves = 64, kMaxSteps = 200000, kMaxProfile = 200000;
 constexpr double kMaxCoordinateM = 1e5;
 constexpr double kMaxRockCells = 4e6;
 // A step edge further than this many widths from x contributes exactly (to double precision)
@@ -29,8 +30,15 @@ constexpr double kStepReach = 20.0;
 constexpr double kRockSlopeFactor = 1.7174;   // max 6 r (1 - r^2)^2, see the header.
 constexpr double kRockHessFactor = 8.0;       // max 6 (1 - q)(1 + 3q), see the header.
 constexpr double kStepHessFactor = 0.3849;    // max sech^2 z |tanh z| = 2 / (3 sqrt 3).
+constexpr double kPhiHessFactor = 1.5396;     // max Y |phi''| = 4 s (1 - s^2) at s = 1/sqrt 3.
+constexpr double kPhiMax = 8.0 / 15;          // max |phi| / Y.
 
 bool Finite(double v) { return std::isfinite(v); }
+
+const char* const kKinds = "trail, rocks, steps, slope, flat";
+bool KnownKind(const std::string& k) {
+  return k == "trail" || k == "rocks" || k == "steps" || k == "slope" || k == "flat";
+}
 
 void RockExtent(const Rock& r, double* ex, double* ey) {
   const double c = std::cos(r.orientation_rad), s = std::sin(r.orientation_rad);
@@ -49,8 +57,7 @@ bool TerrainDefinition::Check(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (kind != "rocks" && kind != "steps" && kind != "slope" && kind != "flat")
-    return fail("kind '" + kind + "' is not one of rocks, steps, slope, flat");
+  if (!KnownKind(kind)) return fail("kind '" + kind + "' is not one of " + kKinds);
   if (!Finite(base_height_m) || std::abs(base_height_m) > 1e4)
     return fail("base_height_m must be a finite height within +-1e4 m");
   if (!Finite(grade_x) || !Finite(grade_y) || std::hypot(grade_x, grade_y) > 10)
@@ -80,6 +87,22 @@ bool TerrainDefinition::Check(std::string* why) const {
       return fail("spline.spacing_m must be in [0.01, 1000] m");
     for (double c : spline.heights_m)
       if (!Finite(c) || std::abs(c) > 10) return fail("spline.heights_m must be finite, |c| <= 10 m");
+  }
+  if (!profile.empty() || !profile.cross_slopes.empty()) {
+    const TrailProfile& p = profile;
+    if (p.heights_m.size() > kMaxProfile) return fail("profile: at most 200000 controls");
+    if (p.cross_slopes.size() != p.heights_m.size())
+      return fail("profile.cross_slopes must have as many values as profile.heights_m (" +
+                  std::to_string(p.heights_m.size()) + "), has " + std::to_string(p.cross_slopes.size()));
+    if (!Finite(p.x0_m) || std::abs(p.x0_m) > kMaxCoordinateM) return fail("profile.x0_m must be finite, within +-1e5 m");
+    if (!Finite(p.spacing_m) || p.spacing_m < 0.1 || p.spacing_m > 1000)
+      return fail("profile.spacing_m must be in [0.1, 1000] m");
+    if (!Finite(p.cross_reach_m) || p.cross_reach_m < 0.1 || p.cross_reach_m > 1000)
+      return fail("profile.cross_reach_m must be in [0.1, 1000] m");
+    for (double z : p.heights_m)
+      if (!Finite(z) || std::abs(z) > 1e4) return fail("profile.heights_m must be finite, |Z| <= 1e4 m");
+    for (double g : p.cross_slopes)
+      if (!Finite(g) || std::abs(g) > 10) return fail("profile.cross_slopes must be finite, |G| <= 10");
   }
   if (steps.size() > kMaxSteps) return fail("at most 200000 steps");
   for (size_t i = 0; i < steps.size(); ++i) {
@@ -135,9 +158,16 @@ Json TerrainDefinition::ToJson() const {
                  {"height_m", k.height_m}});
   const Json spl = {{"x0_m", spline.x0_m}, {"y0_m", spline.y0_m}, {"spacing_m", spline.spacing_m},
                     {"nx", spline.nx},     {"ny", spline.ny},     {"heights_m", spline.heights_m}};
-  return {{"kind", kind},       {"seed", seed},   {"base_height_m", base_height_m},
-          {"grade_x", grade_x}, {"grade_y", grade_y}, {"waves", w}, {"spline", spl},
-          {"steps", s},         {"rocks", r}};
+  Json j = {{"kind", kind},       {"seed", seed},   {"base_height_m", base_height_m},
+            {"grade_x", grade_x}, {"grade_y", grade_y}, {"waves", w}, {"spline", spl},
+            {"steps", s},         {"rocks", r}};
+  if (!profile.empty())
+    j["profile"] = {{"x0_m", profile.x0_m},
+                    {"spacing_m", profile.spacing_m},
+                    {"cross_reach_m", profile.cross_reach_m},
+                    {"heights_m", profile.heights_m},
+                    {"cross_slopes", profile.cross_slopes}};
+  return j;
 }
 
 TerrainDefinition TerrainDefinition::FromJson(const JsonReader& j) {
@@ -175,6 +205,17 @@ TerrainDefinition TerrainDefinition::FromJson(const JsonReader& j) {
     d.spline.nx = static_cast<int>(nx);
     d.spline.ny = static_cast<int>(ny);
     d.spline.heights_m = spl["heights_m"].Numbers(static_cast<size_t>(nx * ny));
+  }
+  if (j.Has("profile")) {
+    const JsonReader p = j["profile"];
+    p.RejectUnknownKeys({"x0_m", "spacing_m", "cross_reach_m", "heights_m", "cross_slopes"});
+    d.profile.x0_m = p["x0_m"].Number();
+    d.profile.spacing_m = p["spacing_m"].Number();
+    d.profile.cross_reach_m = p["cross_reach_m"].Number();
+    const JsonReader z = p["heights_m"];
+    if (z.Size() < 1 || z.Size() > kMaxProfile) z.Fail("expected 1 to 200000 controls");
+    d.profile.heights_m = z.Numbers(z.Size());
+    d.profile.cross_slopes = p["cross_slopes"].Numbers(z.Size());
   }
   for (size_t i = 0; i < s.Size(); ++i) {
     const JsonReader e = s.At(i);
@@ -245,6 +286,44 @@ Terrain::Terrain(TerrainDefinition definition) : def_(std::move(definition)) {
     wave_hess_bound_ += 6.25 * cmax / (sp * sp);
   }
   slope_base_ = slope_bound_;  // Plane + waves + spline: the same everywhere.
+  if (!def_.profile.empty()) {
+    // Power form of each profile cell (as the lattice's, in one dimension: Z and G coefficients
+    // of t^0..t^3) and the difference bounds of the header comment over the clamped controls.
+    const TrailProfile& pr = def_.profile;
+    const int n = static_cast<int>(pr.heights_m.size());
+    profile_inv_spacing_ = 1.0 / pr.spacing_m;
+    profile_inv_reach_ = 1.0 / pr.cross_reach_m;
+    static const double M[4][4] = {{1.0 / 6, -3.0 / 6, 3.0 / 6, -1.0 / 6},
+                                   {4.0 / 6, 0.0, -6.0 / 6, 3.0 / 6},
+                                   {1.0 / 6, 3.0 / 6, 3.0 / 6, -3.0 / 6},
+                                   {0.0, 0.0, 0.0, 1.0 / 6}};
+    auto z = [&](int i) { return pr.heights_m[size_t(std::clamp(i, 0, n - 1))]; };
+    auto g = [&](int i) { return pr.cross_slopes[size_t(std::clamp(i, 0, n - 1))]; };
+    profile_cells_.assign(8 * size_t(n + 4), 0.0);
+    for (int ci = -2; ci <= n + 1; ++ci) {
+      double* P = &profile_cells_[8 * size_t(ci + 2)];
+      for (int m = 0; m < 4; ++m)
+        for (int a = 0; a < 4; ++a) {
+          P[m] += M[a][m] * z(ci - 1 + a);
+          P[4 + m] += M[a][m] * g(ci - 1 + a);
+        }
+    }
+    for (int i = -2; i <= n + 1; ++i) {
+      profile_dz1_ = std::max(profile_dz1_, std::abs(z(i + 1) - z(i)));
+      profile_dg1_ = std::max(profile_dg1_, std::abs(g(i + 1) - g(i)));
+      profile_dz2_ = std::max(profile_dz2_, std::abs(z(i + 1) - 2 * z(i) + z(i - 1)));
+      profile_dg2_ = std::max(profile_dg2_, std::abs(g(i + 1) - 2 * g(i) + g(i - 1)));
+      profile_gmax_ = std::max(profile_gmax_, std::abs(g(i)));
+    }
+    const double sp = pr.spacing_m;
+    profile_dz1_ /= sp;
+    profile_dg1_ /= sp;
+    profile_dz2_ /= sp * sp;
+    profile_dg2_ /= sp * sp;
+    // Rounding of the power form and of the sums (values are O(|Z|), far below these margins).
+    const double slack = 1e-12 * (1 + profile_dz1_ + profile_dg1_ + profile_gmax_);
+    slope_bound_ += std::hypot(profile_dz1_ + profile_dg1_ * kPhiMax * pr.cross_reach_m, profile_gmax_) + slack;
+  }
 
   step_rise_before_.assign(def_.steps.size() + 1, 0.0);
   double step_slope = 0;
@@ -377,6 +456,35 @@ void Terrain::Spline(double x, double y, TerrainPoint* out, bool hessian) const 
   }
 }
 
+void Terrain::Profile(double x, double y, TerrainPoint* out, bool hessian) const {
+  const TrailProfile& pr = def_.profile;
+  if (pr.heights_m.empty()) return;
+  // Cell and parameter as in Spline() (clamped beyond the ends, where the profile is level).
+  const int n = static_cast<int>(pr.heights_m.size());
+  const double inv = profile_inv_spacing_;
+  const double u = std::clamp((x - pr.x0_m) * inv, -2.0, n + 1.5);
+  const double fu = std::floor(u), t = u - fu;
+  const double* P = &profile_cells_[8 * size_t(static_cast<int>(fu) + 2)];
+  const double Z = ((P[3] * t + P[2]) * t + P[1]) * t + P[0];
+  const double Zt = ((3 * P[3] * t + 2 * P[2]) * t + P[1]) * inv;
+  const double G = ((P[7] * t + P[6]) * t + P[5]) * t + P[4];
+  const double Gt = ((3 * P[7] * t + 2 * P[6]) * t + P[5]) * inv;
+  // phi (header comment), evaluated at y clamped to [-Y, Y], where phi' and phi'' vanish.
+  const double Y = pr.cross_reach_m, iY = profile_inv_reach_;
+  const double yc = std::clamp(y, -Y, Y), u2 = yc * yc * iY * iY, w = 1.0 - u2;
+  const double phi = yc * (1.0 - u2 * (2.0 / 3 - u2 * 0.2)), dphi = w * w;
+  out->height_m += Z + G * phi;
+  out->gradient.x() += Zt + Gt * phi;
+  out->gradient.y() += G * dphi;
+  if (hessian) {
+    const double ii = inv * inv;
+    const double Ztt = (6 * P[3] * t + 2 * P[2]) * ii, Gtt = (6 * P[7] * t + 2 * P[6]) * ii;
+    out->hessian(0, 0) += Ztt + Gtt * phi;
+    out->hessian(0, 1) += Gt * dphi;
+    out->hessian(1, 1) += G * (-4 * yc * iY * iY * w);
+  }
+}
+
 void Terrain::Evaluate(double x, double y, TerrainPoint* out, bool hessian) const {
   out->height_m = def_.base_height_m + def_.grade_x * x + def_.grade_y * y;
   out->gradient = Eigen::Vector2d(def_.grade_x, def_.grade_y);
@@ -400,6 +508,7 @@ void Terrain::Evaluate(double x, double y, TerrainPoint* out, bool hessian) cons
     }
   }
   Spline(x, y, out, hessian);
+  Profile(x, y, out, hessian);
   if (!def_.steps.empty()) {
     const auto& st = def_.steps;
     const double reach = kStepReach * step_max_width_;
@@ -470,6 +579,15 @@ SurfaceTruth Terrain::Truth(double x, double y) const {
 // |tanh z| (max 0.3849 R / w^2 at z = 0.6585) decrease beyond their maxima.
 void Terrain::BoxBounds(double x0, double x1, double y0, double y1, double* slope, double* hess) const {
   double sl = slope_base_, he = wave_hess_bound_;
+  if (!def_.profile.empty()) {
+    // Header comment: Phi = min(8 Y / 15, max |y|) over the box.
+    const double Y = def_.profile.cross_reach_m;
+    const double phi = std::min(kPhiMax * Y, std::max(std::abs(y0), std::abs(y1)));
+    const double slack = 1e-12 * (1 + profile_dz1_ + profile_dg1_ + profile_gmax_ + profile_dz2_ + profile_dg2_);
+    sl += std::hypot(profile_dz1_ + profile_dg1_ * phi, profile_gmax_) + slack;
+    he += std::max(profile_dz2_ + profile_dg2_ * phi + profile_dg1_, profile_dg1_ + kPhiHessFactor * profile_gmax_ / Y) +
+          slack;
+  }
   if (!def_.steps.empty()) {
     const double reach = kStepReach * step_max_width_;
     const auto& st = def_.steps;
@@ -606,7 +724,8 @@ bool Terrain::IntersectRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
 Json Terrain::ToJson() const {
   Json j = def_.ToJson();
   j["format"] = kTerrainFormat;
-  j["format_version"] = kTerrainFormatVersion;
+  // Without a profile the file is exactly what version 1 wrote, so it stays version 1.
+  j["format_version"] = def_.profile.empty() ? 1 : kTerrainFormatVersion;
   return j;
 }
 
@@ -615,25 +734,115 @@ void Terrain::WriteJsonFile(const std::string& path) const { trailpatch::WriteJs
 Terrain Terrain::ReadJsonFile(const std::string& path) {
   const Json j = trailpatch::ReadJsonFile(path);
   const JsonReader r(j, path);
-  r.RejectUnknownKeys({"format", "format_version", "kind", "seed", "base_height_m", "grade_x",
-                       "grade_y", "waves", "spline", "steps", "rocks"});
   if (r["format"].String() != kTerrainFormat)
     r["format"].Fail(std::string("expected \"") + kTerrainFormat + "\"");
-  if (r["format_version"].Integer() != kTerrainFormatVersion)
-    r["format_version"].Fail("unsupported version (this trailpatch reads version 1)");
+  const long long version = r["format_version"].Integer();
+  if (version < 1 || version > kTerrainFormatVersion)
+    r["format_version"].Fail("unsupported version (this trailpatch reads versions 1 and 2)");
+  if (version == 1) {  // Before the trail profile.
+    r.RejectUnknownKeys({"format", "format_version", "kind", "seed", "base_height_m", "grade_x",
+                         "grade_y", "waves", "spline", "steps", "rocks"});
+  } else {
+    r.RejectUnknownKeys({"format", "format_version", "kind", "seed", "base_height_m", "grade_x",
+                         "grade_y", "waves", "spline", "profile", "steps", "rocks"});
+    if (!r.Has("profile")) r.Fail("format_version 2: missing key \"profile\" (version 1 files have none)");
+  }
   return Terrain(TerrainDefinition::FromJson(r));
 }
 
 // ---------------------------------------------------------------------------------------------
 // Generation.
 
+bool TrailTerrainOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = "terrain.trail." + m;
+    return false;
+  };
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  if (!in(profile_spacing_m, 0.5, 100)) return fail("profile_spacing_m must be in [0.5, 100] m");
+  if (!in(grade_max_deg, 0, 40)) return fail("grade_max_deg must be in [0, 40] deg");
+  if (!in(grade_change_deg, 0, 40)) return fail("grade_change_deg must be in [0, 40] deg");
+  if (!in(cross_slope_max_deg, 0, 40)) return fail("cross_slope_max_deg must be in [0, 40] deg");
+  if (!in(cross_slope_change_deg, 0, 40)) return fail("cross_slope_change_deg must be in [0, 40] deg");
+  if (!in(cross_reach_m, 0.5, 100)) return fail("cross_reach_m must be in [0.5, 100] m");
+  if (!in(stone_density_per_m2, 0, 50)) return fail("stone_density_per_m2 must be in [0, 50] per m^2");
+  if (!in(stone_radius_min_m, 0.01, 5) || !in(stone_radius_max_m, stone_radius_min_m, 5))
+    return fail("stone_radius_min_m <= stone_radius_max_m, in [0.01, 5] m, expected");
+  if (!in(stone_aspect_min, 0.01, 1)) return fail("stone_aspect_min must be in [0.01, 1]");
+  if (!in(stone_height_ratio_min, 1e-3, 2) || !in(stone_height_ratio_max, stone_height_ratio_min, 2))
+    return fail("stone_height_ratio_min <= stone_height_ratio_max, in [0.001, 2], expected");
+  if (!in(stone_height_min_m, 1e-3, 2) || !in(stone_height_max_m, stone_height_min_m, 2))
+    return fail("stone_height_min_m <= stone_height_max_m, in [0.001, 2] m, expected");
+  if (!in(ridge_density_per_m2, 0, 50)) return fail("ridge_density_per_m2 must be in [0, 50] per m^2");
+  if (!in(ridge_radius_min_m, 0.01, 5) || !in(ridge_radius_max_m, ridge_radius_min_m, 5))
+    return fail("ridge_radius_min_m <= ridge_radius_max_m, in [0.01, 5] m, expected");
+  if (!in(ridge_aspect_min, 0.01, 1) || !in(ridge_aspect_max, ridge_aspect_min, 1))
+    return fail("ridge_aspect_min <= ridge_aspect_max, in [0.01, 1], expected");
+  if (!in(ridge_height_ratio_min, 1e-3, 2) || !in(ridge_height_ratio_max, ridge_height_ratio_min, 2))
+    return fail("ridge_height_ratio_min <= ridge_height_ratio_max, in [0.001, 2], expected");
+  if (!in(hollow_density_per_m2, 0, 50)) return fail("hollow_density_per_m2 must be in [0, 50] per m^2");
+  if (!in(hollow_radius_min_m, 0.01, 5) || !in(hollow_radius_max_m, hollow_radius_min_m, 5))
+    return fail("hollow_radius_min_m <= hollow_radius_max_m, in [0.01, 5] m, expected");
+  if (!in(hollow_aspect_min, 0.01, 1) || !in(hollow_aspect_max, hollow_aspect_min, 1))
+    return fail("hollow_aspect_min <= hollow_aspect_max, in [0.01, 1], expected");
+  if (!in(hollow_depth_ratio_min, 1e-3, 2) || !in(hollow_depth_ratio_max, hollow_depth_ratio_min, 2))
+    return fail("hollow_depth_ratio_min <= hollow_depth_ratio_max, in [0.001, 2], expected");
+  if (!in(ledge_width_min_m, 0.002, 1) || !in(ledge_width_max_m, ledge_width_min_m, 1))
+    return fail("ledge_width_min_m <= ledge_width_max_m, in [0.002, 1] m, expected");
+  if (!in(ledge_spacing_min_m, 10 * ledge_width_max_m, 100) || !in(ledge_spacing_max_m, ledge_spacing_min_m, 100))
+    return fail("ledge_spacing_min_m must be >= 10 ledge widths and <= ledge_spacing_max_m <= 100 m");
+  if (!in(ledge_rise_min_m, 0, 1) || !in(ledge_rise_max_m, ledge_rise_min_m, 1))
+    return fail("ledge_rise_min_m <= ledge_rise_max_m, in [0, 1] m, expected");
+  if (!in(ledge_down_fraction, 0, 1)) return fail("ledge_down_fraction must be in [0, 1]");
+  if (!std::isfinite(first_ledge_x_m)) return fail("first_ledge_x_m must be finite");
+  return true;
+}
+
+Json TrailTerrainOptions::ToJson() const {
+  return {{"profile_spacing_m", profile_spacing_m},
+          {"grade_max_deg", grade_max_deg},
+          {"grade_change_deg", grade_change_deg},
+          {"cross_slope_max_deg", cross_slope_max_deg},
+          {"cross_slope_change_deg", cross_slope_change_deg},
+          {"cross_reach_m", cross_reach_m},
+          {"stone_density_per_m2", stone_density_per_m2},
+          {"stone_radius_min_m", stone_radius_min_m},
+          {"stone_radius_max_m", stone_radius_max_m},
+          {"stone_aspect_min", stone_aspect_min},
+          {"stone_height_ratio_min", stone_height_ratio_min},
+          {"stone_height_ratio_max", stone_height_ratio_max},
+          {"stone_height_min_m", stone_height_min_m},
+          {"stone_height_max_m", stone_height_max_m},
+          {"ridge_density_per_m2", ridge_density_per_m2},
+          {"ridge_radius_min_m", ridge_radius_min_m},
+          {"ridge_radius_max_m", ridge_radius_max_m},
+          {"ridge_aspect_min", ridge_aspect_min},
+          {"ridge_aspect_max", ridge_aspect_max},
+          {"ridge_height_ratio_min", ridge_height_ratio_min},
+          {"ridge_height_ratio_max", ridge_height_ratio_max},
+          {"hollow_density_per_m2", hollow_density_per_m2},
+          {"hollow_radius_min_m", hollow_radius_min_m},
+          {"hollow_radius_max_m", hollow_radius_max_m},
+          {"hollow_aspect_min", hollow_aspect_min},
+          {"hollow_aspect_max", hollow_aspect_max},
+          {"hollow_depth_ratio_min", hollow_depth_ratio_min},
+          {"hollow_depth_ratio_max", hollow_depth_ratio_max},
+          {"ledge_spacing_min_m", ledge_spacing_min_m},
+          {"ledge_spacing_max_m", ledge_spacing_max_m},
+          {"ledge_rise_min_m", ledge_rise_min_m},
+          {"ledge_rise_max_m", ledge_rise_max_m},
+          {"ledge_down_fraction", ledge_down_fraction},
+          {"ledge_width_min_m", ledge_width_min_m},
+          {"ledge_width_max_m", ledge_width_max_m},
+          {"first_ledge_x_m", first_ledge_x_m}};
+}
+
 bool TerrainOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
     return false;
   };
-  if (kind != "rocks" && kind != "steps" && kind != "slope" && kind != "flat")
-    return fail("terrain.kind '" + kind + "' is not one of rocks, steps, slope, flat");
+  if (!KnownKind(kind)) return fail("terrain.kind '" + kind + "' is not one of " + kKinds);
   if (!(x_max_m > x_min_m) || !Finite(x_min_m) || !Finite(x_max_m) || x_max_m - x_min_m > 5000)
     return fail("terrain.x_min_m < x_max_m, at most 5000 m apart, expected");
   if (!(y_half_width_m > 0 && y_half_width_m <= 50)) return fail("terrain.y_half_width_m must be in (0, 50] m");
@@ -668,11 +877,12 @@ bool TerrainOptions::Check(std::string* why) const {
         step_spacing_max_m <= 100))
     return fail("terrain.step_spacing_min_m must be >= 10 step widths and <= step_spacing_max_m <= 100 m");
   if (!Finite(first_step_x_m)) return fail("terrain.first_step_x_m must be finite");
+  if (!trail.Check(why)) return false;
   return true;
 }
 
 Json TerrainOptions::ToJson() const {
-  return {{"kind", kind},
+  Json j = {{"kind", kind},
           {"x_min_m", x_min_m},
           {"x_max_m", x_max_m},
           {"y_half_width_m", y_half_width_m},
@@ -702,7 +912,102 @@ Json TerrainOptions::ToJson() const {
           {"step_width_min_m", step_width_min_m},
           {"step_width_max_m", step_width_max_m},
           {"first_step_x_m", first_step_x_m}};
+  j["trail"] = trail.ToJson();
+  return j;
 }
+
+namespace {
+
+// A random walk in [-max, max] (steps U[-change, change], reflected at the bounds) from U[-max, max].
+std::vector<double> ReflectedWalk(size_t n, double max, double change, Rng* rng) {
+  std::vector<double> v(n);
+  double x = rng->Uniform(-max, max);
+  for (size_t i = 0; i < n; ++i) {
+    if (i > 0) {
+      x += rng->Uniform(-change, change);
+      // Reflect (at most twice: |change| <= 40 deg may exceed 2 max only when max is tiny).
+      for (int k = 0; k < 4 && std::abs(x) > max; ++k) x = x > max ? 2 * max - x : -2 * max - x;
+      x = std::clamp(x, -max, max);
+    }
+    v[i] = x;
+  }
+  return v;
+}
+
+// Kind "trail" (README "Terrain model"), after the rolling ground: profile, ledges, stones, ridges.
+void GenerateTrail(const TerrainOptions& o, Rng* rng, TerrainDefinition* d) {
+  const TrailTerrainOptions& t = o.trail;
+  const double deg = kPi / 180;
+  // Profile controls from 2 spacings before the rock area to 2 beyond (the B-spline's support).
+  TrailProfile& p = d->profile;
+  p.spacing_m = t.profile_spacing_m;
+  p.cross_reach_m = t.cross_reach_m;
+  p.x0_m = o.x_min_m - 2 * p.spacing_m;
+  const size_t n = static_cast<size_t>(std::ceil((o.x_max_m - o.x_min_m) / p.spacing_m)) + 5;
+  const std::vector<double> grade = ReflectedWalk(n, t.grade_max_deg, t.grade_change_deg, rng);
+  const std::vector<double> cross = ReflectedWalk(n, t.cross_slope_max_deg, t.cross_slope_change_deg, rng);
+  p.heights_m.resize(n);
+  p.cross_slopes.resize(n);
+  // Heights accumulate the grades; the control nearest to x = 0 (the walk's start) is at 0.
+  double z = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i > 0) z += p.spacing_m * std::tan(grade[i] * deg);
+    p.heights_m[i] = z;
+    p.cross_slopes[i] = std::tan(cross[i] * deg);
+  }
+  const long i0 = std::clamp(std::lround(-p.x0_m / p.spacing_m), 0L, static_cast<long>(n) - 1);
+  const double z0 = p.heights_m[static_cast<size_t>(i0)];
+  for (double& h : p.heights_m) h -= z0;
+
+  for (double x = t.first_ledge_x_m; x < o.x_max_m;
+       x += rng->Uniform(t.ledge_spacing_min_m, t.ledge_spacing_max_m)) {
+    StepEdge s;
+    s.x_m = x;
+    s.rise_m = rng->Uniform(t.ledge_rise_min_m, t.ledge_rise_max_m);
+    if (rng->Uniform() < t.ledge_down_fraction) s.rise_m = -s.rise_m;
+    s.width_m = rng->Uniform(t.ledge_width_min_m, t.ledge_width_max_m);
+    d->steps.push_back(s);
+  }
+
+  const double area = (o.x_max_m - o.x_min_m) * 2 * o.y_half_width_m;
+  const size_t stones = static_cast<size_t>(std::llround(t.stone_density_per_m2 * area));
+  for (size_t i = 0; i < stones; ++i) {
+    Rock r;
+    r.x_m = rng->Uniform(o.x_min_m, o.x_max_m);
+    r.y_m = rng->Uniform(-o.y_half_width_m, o.y_half_width_m);
+    r.radius_major_m = t.stone_radius_min_m * std::pow(t.stone_radius_max_m / t.stone_radius_min_m, rng->Uniform());
+    r.radius_minor_m = std::max(1e-3, r.radius_major_m * rng->Uniform(t.stone_aspect_min, 1.0));
+    r.orientation_rad = rng->Uniform(0, kPi);
+    r.height_m = std::clamp(r.radius_major_m * rng->Uniform(t.stone_height_ratio_min, t.stone_height_ratio_max),
+                            t.stone_height_min_m, t.stone_height_max_m);
+    d->rocks.push_back(r);
+  }
+  const size_t ridges = static_cast<size_t>(std::llround(t.ridge_density_per_m2 * area));
+  for (size_t i = 0; i < ridges; ++i) {
+    Rock r;
+    r.x_m = rng->Uniform(o.x_min_m, o.x_max_m);
+    r.y_m = rng->Uniform(-o.y_half_width_m, o.y_half_width_m);
+    r.radius_major_m = t.ridge_radius_min_m * std::pow(t.ridge_radius_max_m / t.ridge_radius_min_m, rng->Uniform());
+    r.radius_minor_m = std::max(1e-3, r.radius_major_m * rng->Uniform(t.ridge_aspect_min, t.ridge_aspect_max));
+    r.orientation_rad = rng->Uniform(0, kPi);
+    r.height_m = std::clamp(r.radius_minor_m * rng->Uniform(t.ridge_height_ratio_min, t.ridge_height_ratio_max),
+                            t.stone_height_min_m, t.stone_height_max_m);
+    d->rocks.push_back(r);
+  }
+  const size_t hollows = static_cast<size_t>(std::llround(t.hollow_density_per_m2 * area));
+  for (size_t i = 0; i < hollows; ++i) {
+    Rock r;
+    r.x_m = rng->Uniform(o.x_min_m, o.x_max_m);
+    r.y_m = rng->Uniform(-o.y_half_width_m, o.y_half_width_m);
+    r.radius_major_m = t.hollow_radius_min_m * std::pow(t.hollow_radius_max_m / t.hollow_radius_min_m, rng->Uniform());
+    r.radius_minor_m = std::max(1e-3, r.radius_major_m * rng->Uniform(t.hollow_aspect_min, t.hollow_aspect_max));
+    r.orientation_rad = rng->Uniform(0, kPi);
+    r.height_m = -r.radius_minor_m * rng->Uniform(t.hollow_depth_ratio_min, t.hollow_depth_ratio_max);
+    d->rocks.push_back(r);
+  }
+}
+
+}  // namespace
 
 TerrainDefinition GenerateTerrain(const TerrainOptions& o, uint64_t seed) {
   std::string why;
@@ -746,6 +1051,10 @@ TerrainDefinition GenerateTerrain(const TerrainOptions& o, uint64_t seed) {
       s.width_m = rng.Uniform(o.step_width_min_m, o.step_width_max_m);
       d.steps.push_back(s);
     }
+  }
+  if (o.kind == "trail") {
+    GenerateTrail(o, &rng, &d);
+    return d;
   }
   const double density = o.kind == "rocks" ? o.rock_density_per_m2 : o.sparse_rock_density_per_m2;
   const double area = (o.x_max_m - o.x_min_m) * 2 * o.y_half_width_m;

@@ -6,6 +6,7 @@
 //
 // Height field (all terms C2, so the curvature is defined everywhere):
 //   h(x, y) = base + gx x + gy y                                       (plane: "slope" kind)
+//           + Z(x) + G(x) phi(y)                                       (trail profile: "trail")
 //           + sum_i A_i sin(k_i (cos(a_i) x + sin(a_i) y) + phi_i)      (rolling ground: waves)
 //           + sum_ij c_ij B((x - x0)/s - i) B((y - y0)/s - j)           (rolling ground: spline)
 //           + sum_j R_j / 2 (1 + tanh((x - X_j) / w_j))                 (steps across the trail)
@@ -18,6 +19,13 @@
 //   sum, several times cheaper than a sinusoid, which is why the generator prefers it.
 //   The rock bump H (1 - q)^3 is a compact, C2 dome (value, slope and curvature all vanish on
 //   its rim q = 1); a negative H gives a pit (used by the sign-convention tests).
+//   The trail profile gives the trail a grade and a cross-slope that change along it: Z (height)
+//   and G (cross-slope, dh/dy on the centre line) are uniform cubic B-splines in x over controls
+//   Z_i, G_i spaced s apart (clamped beyond the ends, like the lattice), and phi, with
+//   phi' = (1 - (y/Y)^2)^2 for |y| <= Y and 0 beyond, phi(0) = 0, makes the cross-slope fade out
+//   by |y| = Y (C2: phi'' = -4 y / Y^2 (1 - (y/Y)^2) vanishes there too), which keeps |grad h|
+//   bounded everywhere: phi = y - 2 y^3 / (3 Y^2) + y^5 / (5 Y^4) inside, +-8 Y / 15 beyond,
+//   |phi| <= min(|y|, 8 Y / 15), 0 <= phi' <= 1, |phi''| <= 1.5396 / Y (at |y| = Y / sqrt 3).
 //
 // Derivatives of one rock (d = p - c, R = Rot(theta)^T, D = diag(1/a^2, 1/b^2)):
 //   grad q = 2 R^T D R d,  Hess q = 2 R^T D R
@@ -29,6 +37,14 @@
 //   ||Hess||_2 <= 6.25 C / s^2 (Gershgorin), C = max |c_ij|.
 // A step: s = R/2 (1 + tanh(z)), z = (x - X)/w: s' = R/(2w) sech^2 z, s'' = -R/w^2 sech^2 z tanh z,
 //   |s''| <= 0.3849 |R| / w^2 (= 2/(3 sqrt 3)).
+// Trail profile p = Z(x) + G(x) phi(y): p_x = Z' + G' phi, p_y = G phi', p_xx = Z'' + G'' phi,
+//   p_xy = G' phi', p_yy = G phi'' (phi above).
+//   The derivative of a uniform cubic B-spline is a quadratic one over the control differences,
+//   its second a linear one over the second differences (non-negative bases summing to 1), so
+//   |Z'| <= D1(Z) = max |Z_i+1 - Z_i| / s and |Z''| <= D2(Z) = max |Z_i+1 - 2 Z_i + Z_i-1| / s^2
+//   (same for G; Gm = max |G_i|). With Phi = min(8 Y / 15, max |y|) over a box:
+//   |grad p| <= hypot(D1(Z) + D1(G) Phi, Gm) and, by Gershgorin,
+//   ||Hess p||_2 <= max(D2(Z) + D2(G) Phi + D1(G), D1(G) + 1.5396 Gm / Y).
 //
 // Truth at (x, y), for the graph surface with upward normal (paper convention: concave (bowl)
 // curvature positive, convex (rock top) negative):
@@ -67,6 +83,17 @@ struct GroundSpline {
   std::vector<double> heights_m;  // [m] nx * ny control heights, row-major (y rows).
 };
 
+// Trail profile (kind "trail"): Z(x) + G(x) phi(y), see the header comment.
+struct TrailProfile {
+  double x0_m = 0.0;            // [m] World x of control 0.
+  double spacing_m = 2.0;       // [m] Control spacing s.
+  double cross_reach_m = 4.0;   // [m] Y: the cross-slope term fades out by |y| = Y.
+  std::vector<double> heights_m;     // [m] Controls Z_i of the height along the trail (empty: none).
+  std::vector<double> cross_slopes;  // [m/m] Controls G_i of the cross-slope, as many as heights_m.
+
+  bool empty() const { return heights_m.empty(); }
+};
+
 struct StepEdge {
   double x_m = 0.0;      // [m] Where the edge is (tanh centre), along the trail.
   double rise_m = 0.0;   // [m] Height gained crossing the edge forward (negative: a step down).
@@ -83,13 +110,14 @@ struct Rock {
 
 // The complete analytic definition (what truth/terrain.json stores).
 struct TerrainDefinition {
-  std::string kind = "flat";  // "rocks", "steps", "slope" or "flat" (how it was generated).
+  std::string kind = "flat";  // "trail", "rocks", "steps", "slope" or "flat" (how it was generated).
   uint64_t seed = 0;          // Seed it was generated from (informative).
   double base_height_m = 0.0; // [m]
   double grade_x = 0.0;       // [m/m] dh/dx of the plane term.
   double grade_y = 0.0;       // [m/m] dh/dy of the plane term.
   std::vector<GroundWave> waves;
   GroundSpline spline;
+  TrailProfile profile;         // Written (terrain.json version 2) only when not empty.
   std::vector<StepEdge> steps;  // Sorted by x_m, edges at least 10 widths apart.
   std::vector<Rock> rocks;
 
@@ -131,8 +159,10 @@ class Terrain {
   // Throws Error when the definition does not pass Check().
   explicit Terrain(TerrainDefinition definition);
 
-  // Reads / writes truth/terrain.json (format "trailpatch-synth-terrain", version 1). The doubles
-  // round-trip exactly, so a terrain read back evaluates bit-identically.
+  // Reads / writes truth/terrain.json (format "trailpatch-synth-terrain"). The doubles round-trip
+  // exactly, so a terrain read back evaluates bit-identically. Version 2 added "profile"; a
+  // terrain without one is written as version 1 (the same bytes as before version 2 existed),
+  // and both versions are read.
   static Terrain ReadJsonFile(const std::string& path);
   void WriteJsonFile(const std::string& path) const;
   Json ToJson() const;
@@ -140,7 +170,8 @@ class Terrain {
   const TerrainDefinition& definition() const { return def_; }
 
   double Height(double x, double y) const;
-  // Height without the rocks (plane + waves + spline + steps): what a walker's body follows.
+  // Height without the rocks (plane + profile + waves + spline + steps): what a walker's body
+  // follows.
   double BaseHeight(double x, double y) const;
   // The hot path: height and gradient (and the Hessian when `hessian`).
   void Evaluate(double x, double y, TerrainPoint* out, bool hessian = false) const;
@@ -173,12 +204,17 @@ class Terrain {
   };
   void Rocks(double x, double y, TerrainPoint* out, bool hessian) const;
   void Spline(double x, double y, TerrainPoint* out, bool hessian) const;
+  void Profile(double x, double y, TerrainPoint* out, bool hessian) const;
   void BoxBounds(double x0, double x1, double y0, double y1, double* slope, double* hess) const;
 
   TerrainDefinition def_;
   std::vector<RockEval> rocks_;
   std::vector<double> wave_k_, wave_cx_, wave_cy_;
   std::vector<double> spline_cells_;  // Per cell, 16 power-form coefficients (see Spline()).
+  std::vector<double> profile_cells_;  // Per profile cell, 4 + 4 power-form coefficients (Z, G).
+  double profile_inv_spacing_ = 1, profile_inv_reach_ = 1;
+  // Profile bounds (header comment): D1(Z), D2(Z), D1(G), D2(G), max |G|.
+  double profile_dz1_ = 0, profile_dz2_ = 0, profile_dg1_ = 0, profile_dg2_ = 0, profile_gmax_ = 0;
   std::vector<double> step_rise_before_;  // Sum of rises of steps [0, j).
   double step_max_width_ = 0;
   // Rock hash: cells [cx0, cx0 + ncx) x [cy0, cy0 + ncy) of kRockCellM, CSR lists.
@@ -191,9 +227,60 @@ class Terrain {
   double wave_hess_bound_ = 0;
 };
 
+// How the "trail" kind is drawn (README "Terrain model"): a rough trail like the paper's (Sec.
+// IV-A: rocky trail sections in the Middlesex Fells), on top of the rolling ground of every kind.
+struct TrailTerrainOptions {
+  // Profile: grade and cross-slope at control points every profile_spacing_m along x, each a
+  // random walk (change U[-c, c] per control, reflected at +-max) from U[-max, max].
+  double profile_spacing_m = 2.0;           // [m]
+  double grade_max_deg = 14.0;              // [deg] |grade| along the trail.
+  double grade_change_deg = 6.0;            // [deg] Per control.
+  double cross_slope_max_deg = 5.0;         // [deg] |cross-slope|.
+  double cross_slope_change_deg = 2.5;      // [deg] Per control.
+  double cross_reach_m = 4.0;               // [m] TrailProfile::cross_reach_m.
+  // Stones: packed domes (the ground between them is concave), like TerrainOptions' rocks.
+  double stone_density_per_m2 = 12.0;        // [1/m^2]
+  double stone_radius_min_m = 0.12;         // [m] Major semi-axis, log-uniform in [min, max].
+  double stone_radius_max_m = 0.35;         // [m]
+  double stone_aspect_min = 0.55;           // Minor / major, uniform in [min, 1].
+  double stone_height_ratio_min = 0.15;     // Height / major radius, uniform in [min, max] ...
+  double stone_height_ratio_max = 0.3;
+  double stone_height_min_m = 0.02;         // [m] ... then clamped to [min, max].
+  double stone_height_max_m = 0.16;         // [m]
+  // Ridges: elongated domes (cylinder-like across, kmin = -6 H / b^2 on the crest, kmax small).
+  double ridge_density_per_m2 = 0.5;        // [1/m^2]
+  double ridge_radius_min_m = 0.25;         // [m] Major semi-axis a, log-uniform in [min, max].
+  double ridge_radius_max_m = 0.6;          // [m]
+  double ridge_aspect_min = 0.15;           // b / a, uniform in [min, max].
+  double ridge_aspect_max = 0.3;
+  double ridge_height_ratio_min = 0.3;      // H / b, uniform in [min, max], then H clamped to the
+  double ridge_height_ratio_max = 0.7;      // stone heights' [min, max].
+  // Hollows: shallow pits between the stones (domes with a negative height: bowls, concave both
+  // ways, kmin = 6 |H| / a^2 at the bottom), where soil has been washed out or trodden down.
+  double hollow_density_per_m2 = 4.0;       // [1/m^2]
+  double hollow_radius_min_m = 0.12;        // [m] Major semi-axis, log-uniform in [min, max].
+  double hollow_radius_max_m = 0.3;         // [m]
+  double hollow_aspect_min = 0.3;           // Minor / major, uniform in [min, max] (troughs
+  double hollow_aspect_max = 1.0;           // when elongated: concave across, straight along).
+  double hollow_depth_ratio_min = 0.3;      // Depth / minor radius, uniform in [min, max].
+  double hollow_depth_ratio_max = 0.8;
+  // Ledges: sharp-ish step edges across the trail (StepEdge with a small tanh width).
+  double ledge_spacing_min_m = 0.6;         // [m] From first_ledge_x_m on.
+  double ledge_spacing_max_m = 1.5;         // [m]
+  double ledge_rise_min_m = 0.04;           // [m]
+  double ledge_rise_max_m = 0.12;           // [m]
+  double ledge_down_fraction = 0.4;         // Fraction of ledges that go down.
+  double ledge_width_min_m = 0.008;         // [m] tanh width.
+  double ledge_width_max_m = 0.015;         // [m]
+  double first_ledge_x_m = 1.0;             // [m]
+
+  bool Check(std::string* why = nullptr) const;  // Messages name the field "terrain.trail.*".
+  Json ToJson() const;
+};
+
 // How `trailpatch synth` draws a terrain.
 struct TerrainOptions {
-  std::string kind = "rocks";  // rocks | steps | slope | flat
+  std::string kind = "rocks";  // rocks | steps | slope | flat | trail
   // Area that gets rocks [m] (world); the ground itself is defined everywhere.
   double x_min_m = -2.0, x_max_m = 20.0;
   double y_half_width_m = 3.5;
@@ -228,8 +315,11 @@ struct TerrainOptions {
   double step_width_min_m = 0.015;          // [m] tanh width.
   double step_width_max_m = 0.03;           // [m]
   double first_step_x_m = 1.5;              // [m]
+  // "trail" (only that kind reads these).
+  TrailTerrainOptions trail;
 
   bool Check(std::string* why = nullptr) const;
+  // Every field; SynthOptions::ToJson leaves "trail" out for the kinds that do not use it.
   Json ToJson() const;
 };
 

@@ -134,11 +134,16 @@ TerrainOptions EffectiveTerrainOptions(const SynthOptions& o) {
 }
 
 Json SynthOptions::ToJson() const {
+  Json t = EffectiveTerrainOptions(*this).ToJson();
+  // The trail kind's options only where they determine the output: recordings of the other
+  // kinds keep the bytes (and the content hashes their annotations refer to) they had before
+  // the trail kind existed.
+  if (terrain.kind != "trail") t.erase("trail");
   return {{"seed", seed},
           {"frames", frames},
           {"frame_rate_hz", frame_rate_hz},
           {"intrinsics", intrinsics.ToJson()},
-          {"terrain", EffectiveTerrainOptions(*this).ToJson()},
+          {"terrain", t},
           {"path", path.ToJson()},
           {"render", render.ToJson()},
           {"noise", noise.ToJson()},
