@@ -116,8 +116,9 @@ TEST(FootstepsTest, CandidateViewsAndOcclusion) {
 // A whole recording: every annotation is a visible foothold, and its pixel, back-projected with
 // the frame's recorded depth and the truth pose, lands on it (noise-free: within 1 cm; with the
 // Kinect noise: within the noise model's 4 sigma + half a disparity step + 1 cm).
-void CheckAnnotations(bool noise, const std::string& name) {
+void CheckAnnotations(bool noise, const std::string& name, const std::string& kind = "rocks") {
   SynthOptions o;
+  o.terrain.kind = kind;
   o.seed = test::BaseSeed();
   o.frames = 90;
   o.render.rgb = false;
@@ -169,6 +170,7 @@ void CheckAnnotations(bool noise, const std::string& name) {
 
 TEST(FootstepsTest, AnnotationsBackProjectOntoTheFootholdNoiseFree) { CheckAnnotations(false, "synth_ann_exact"); }
 TEST(FootstepsTest, AnnotationsBackProjectOntoTheFootholdWithNoise) { CheckAnnotations(true, "synth_ann_noisy"); }
+TEST(FootstepsTest, TrailAnnotationsBackProjectOntoTheFoothold) { CheckAnnotations(true, "synth_ann_trail", "trail"); }
 
 // Several walkers: every (subject, pass) appears once, in order, with its own alternating feet
 // from step 0; the concatenation is exactly the walkers simulated one by one; walker (1, 1) is
@@ -228,6 +230,125 @@ TEST(FootstepsTest, SubjectsTimesPassesWalkersEachAlternateFeet) {
   // Passes of one walker are not copies of each other.
   EXPECT_NE(SimulateWalker(t, o, walkers[0], 0.0, 12.0, seed)[3].truth.point,
             SimulateWalker(t, o, walkers[1], 0.0, 12.0, seed)[3].truth.point);
+}
+
+// What the foot feels is a least-squares quadric through 17 samples: exact on a quadratic
+// surface (the trail profile with Z = k/2 (x - x0)^2, see terrain_test) and on a plane, where the
+// two circles' planes agree (irregularity 0).
+TEST(FootstepsTest, FeelFootKnownAnswers) {
+  TerrainDefinition d;
+  d.kind = "trail";
+  const double k = 1.0, s = 0.5, x0 = 0.0;
+  d.profile.x0_m = x0;
+  d.profile.spacing_m = s;
+  for (int i = 0; i < 12; ++i) {
+    d.profile.heights_m.push_back(0.5 * k * s * s * (i * i - 1.0 / 3));
+    d.profile.cross_slopes.push_back(0.0);
+  }
+  const Terrain bowl(d);
+  // Cells [1, 10) are exactly quadratic: x in [0.5, 5), and the samples 10 cm around x too.
+  for (const double x : {0.65, 0.8, 1.0}) {
+    const FootFeel f = FeelFoot(bowl, x, 0.4, 0.1);
+    const SurfaceTruth t = bowl.Truth(x, 0.4);
+    EXPECT_NEAR(f.slope_deg, t.slope_deg, 1e-9) << x;
+    EXPECT_NEAR(f.kmin, t.kmin, 1e-9) << x;
+    EXPECT_NEAR(f.kmax, t.kmax, 1e-9) << x;
+    EXPECT_NEAR(f.irregularity_deg, 0.0, 1e-5) << x;  // acos near 1: ~1e-6 deg of rounding.
+    EXPECT_GT(f.kmax, 0.3);  // Concave along x, straight along y.
+  }
+  TerrainOptions so;
+  so.kind = "slope";
+  so.spline_amplitude_m = 0;
+  const Terrain plane(GenerateTerrain(so, 1));
+  const FootFeel f = FeelFoot(plane, 1.0, 0.2, 0.1);
+  EXPECT_NEAR(f.slope_deg, plane.Truth(1.0, 0.2).slope_deg, 1e-9);
+  EXPECT_NEAR(f.kmin, 0.0, 1e-9);
+  EXPECT_NEAR(f.kmax, 0.0, 1e-9);
+  EXPECT_NEAR(f.irregularity_deg, 0.0, 1e-6);
+  // A dome's top, felt at foot scale: convex both ways.
+  TerrainDefinition r;
+  r.kind = "trail";
+  r.rocks.push_back({0.0, 0.0, 0.3, 0.25, 0.0, 0.08});
+  const FootFeel top = FeelFoot(Terrain(r), 0.0, 0.0, 0.1);
+  EXPECT_LT(top.kmax, -1.0);
+  EXPECT_NEAR(top.slope_deg, 0.0, 1e-9);
+}
+
+// On the trail kind people step onto slopes, rock tops and into gaps: their footholds are far
+// rougher than the flat-seeking walker's on the same ground, concave more often than convex,
+// and still what a foot can stand on (acceptable).
+TEST(FootstepsTest, TrailWalkerStepsLikePeopleOnARoughTrail) {
+  const uint64_t seed = test::BaseSeed() + 3;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  TerrainOptions to;
+  to.kind = "trail";
+  to.x_min_m = -2;
+  to.x_max_m = 30;
+  const TerrainDefinition def = GenerateTerrain(to, seed);
+  ASSERT_EQ(def.kind, "trail");
+  const Terrain trail(def);
+  TerrainDefinition as_rocks = def;
+  as_rocks.kind = "rocks";  // The same ground, walked by the flat-seeking walker.
+  const Terrain same_ground(as_rocks);
+  FootstepOptions o;
+  o.subjects = 3;
+  o.passes = 2;
+  const std::vector<Foothold> f = SimulateFootholds(trail, o, 0.0, 25.0, seed, 1);
+  const std::vector<Foothold> flat = SimulateFootholds(same_ground, o, 0.0, 25.0, seed, 1);
+  ASSERT_GT(f.size(), 200u);
+  // Thread-count independent.
+  const std::vector<Foothold> f2 = SimulateFootholds(trail, o, 0.0, 25.0, seed, 2);
+  ASSERT_EQ(f2.size(), f.size());
+  for (size_t i = 0; i < f.size(); ++i) ASSERT_EQ(f2[i].truth.point, f[i].truth.point) << i;
+  auto summary = [](const std::vector<Foothold>& v, double* slope, double* concave, double* convex,
+                    double* acceptable) {
+    *slope = *concave = *convex = *acceptable = 0;
+    for (const Foothold& h : v) {
+      *slope += h.truth.slope_deg / v.size();
+      *concave += (h.truth.kmax >= 5.0) / static_cast<double>(v.size());
+      *convex += (h.truth.kmin <= -5.0) / static_cast<double>(v.size());
+      *acceptable += h.flat_enough / static_cast<double>(v.size());
+    }
+  };
+  double slope, concave, convex, acceptable, flat_slope, flat_concave, flat_convex, flat_ok;
+  summary(f, &slope, &concave, &convex, &acceptable);
+  summary(flat, &flat_slope, &flat_concave, &flat_convex, &flat_ok);
+  SCOPED_TRACE("trail walker: slope " + std::to_string(slope) + " concave " + std::to_string(concave) + " convex " +
+               std::to_string(convex) + "; flat-seeking: slope " + std::to_string(flat_slope) + " concave " +
+               std::to_string(flat_concave) + " convex " + std::to_string(flat_convex));
+  // The flat-seeking walker cannot find flat ground here either (it takes the least steep,
+  // least curved spots it can, often no better on average); the difference is where they go.
+  EXPECT_GT(slope, 8.0);                   // Slopes (grade, cross-slope, rock flanks).
+  EXPECT_GT(concave, 0.2);                 // Into the gaps and hollows.
+  EXPECT_GT(concave, 2 * flat_concave);
+  EXPECT_GT(convex, 0.03);                 // Onto rock tops and ridges.
+  EXPECT_GT(concave, convex);
+  EXPECT_GT(acceptable, 0.9);
+  for (size_t i = 0; i < f.size(); ++i) {
+    const Eigen::Vector2d chosen = f[i].truth.point.head<2>();
+    ASSERT_LE((chosen - f[i].nominal).norm(), o.trail_walker.search_radius_m + 1e-9) << i;
+    ASSERT_EQ(f[i].truth.point, trail.Truth(chosen.x(), chosen.y()).point) << i;
+    if (f[i].flat_enough) {
+      const FootFeel feel = FeelFoot(trail, chosen.x(), chosen.y(), o.trail_walker.feel_radius_m);
+      ASSERT_LE(feel.slope_deg, o.trail_walker.max_slope_deg) << i;
+      ASSERT_LE(-feel.kmin, o.trail_walker.max_convex_per_m) << i;
+      ASSERT_LE(feel.irregularity_deg, o.trail_walker.max_irregularity_deg) << i;
+    }
+  }
+}
+
+TEST(FootstepsTest, TrailWalkerOptionErrorsNameTheField) {
+  std::string why;
+  FootstepOptions o;
+  o.trail_walker.max_slope_deg = 0;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("footsteps.trail_walker.max_slope_deg"), std::string::npos) << why;
+  EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  FootstepOptions w;
+  w.trail_walker.care_min = 1.5;
+  EXPECT_FALSE(w.Check(&why));
+  EXPECT_NE(why.find("footsteps.trail_walker.care_min"), std::string::npos) << why;
+  EXPECT_THROW(SimulateFootholds(Terrain(), w, 0, 5, 1), Error);
 }
 
 TEST(FootstepsTest, ChooseAnnotationViewsMovesOrDropsNearDuplicates) {

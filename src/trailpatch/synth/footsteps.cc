@@ -1,8 +1,11 @@
 #include "trailpatch/synth/footsteps.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include "trailpatch/util/error.h"
@@ -31,6 +34,42 @@ bool InRange(double v, double lo, double hi) { return std::isfinite(v) && v >= l
 }  // namespace
 
 const char* FootSideName(FootSide foot) { return foot == FootSide::kLeft ? "left" : "right"; }
+
+bool TrailWalkerOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = "footsteps.trail_walker." + m;
+    return false;
+  };
+  if (!InRange(search_radius_m, 0, 1)) return fail("search_radius_m must be in [0, 1] m");
+  if (!InRange(search_spacing_m, 1e-3, 1)) return fail("search_spacing_m must be in [0.001, 1] m");
+  if (search_radius_m / search_spacing_m > 200) return fail("search_radius_m / search_spacing_m must be <= 200");
+  if (!InRange(feel_radius_m, 0.01, 0.5)) return fail("feel_radius_m must be in [0.01, 0.5] m");
+  if (!InRange(max_slope_deg, 0.01, 90)) return fail("max_slope_deg must be in (0, 90] deg");
+  if (!InRange(max_convex_per_m, 1e-3, 1e4)) return fail("max_convex_per_m must be in [0.001, 1e4] 1/m");
+  if (!InRange(max_irregularity_deg, 0.01, 90)) return fail("max_irregularity_deg must be in (0, 90] deg");
+  for (const auto& [name, w] : {std::pair{"distance_weight", distance_weight}, std::pair{"slope_weight", slope_weight},
+                                std::pair{"irregularity_weight", irregularity_weight},
+                                std::pair{"convex_weight", convex_weight}})
+    if (!InRange(w, 0, 100)) return fail(std::string(name) + " must be in [0, 100]");
+  if (!InRange(concave_weight, -100, 100)) return fail("concave_weight must be in [-100, 100]");
+  if (!InRange(care_min, 0, 1)) return fail("care_min must be in [0, 1]");
+  return true;
+}
+
+Json TrailWalkerOptions::ToJson() const {
+  return {{"search_radius_m", search_radius_m},
+          {"search_spacing_m", search_spacing_m},
+          {"feel_radius_m", feel_radius_m},
+          {"max_slope_deg", max_slope_deg},
+          {"max_convex_per_m", max_convex_per_m},
+          {"max_irregularity_deg", max_irregularity_deg},
+          {"distance_weight", distance_weight},
+          {"slope_weight", slope_weight},
+          {"irregularity_weight", irregularity_weight},
+          {"convex_weight", convex_weight},
+          {"concave_weight", concave_weight},
+          {"care_min", care_min}};
+}
 
 bool FootstepOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& m) {
@@ -67,7 +106,7 @@ bool FootstepOptions::Check(std::string* why) const {
   if (!InRange(visibility_tolerance_m, 1e-6, 1)) return fail("footsteps.visibility_tolerance_m must be in [1e-6, 1] m");
   if (border_px < 0 || border_px > 100) return fail("footsteps.border_px must be in [0, 100]");
   if (!InRange(duplicate_radius_px, 0, 100)) return fail("footsteps.duplicate_radius_px must be in [0, 100] px");
-  return true;
+  return trail_walker.Check(why);
 }
 
 Json FootstepOptions::ToJson() const {
@@ -92,7 +131,8 @@ Json FootstepOptions::ToJson() const {
           {"max_ahead_m", max_ahead_m},
           {"visibility_tolerance_m", visibility_tolerance_m},
           {"border_px", border_px},
-          {"duplicate_radius_px", duplicate_radius_px}};
+          {"duplicate_radius_px", duplicate_radius_px},
+          {"trail_walker", trail_walker.ToJson()}};
 }
 
 double FootRoughness(const Terrain& terrain, double x, double y, double r) {
@@ -108,6 +148,61 @@ double FootRoughness(const Terrain& terrain, double x, double y, double r) {
     }
   }
   return worst;
+}
+
+namespace {
+
+// The 17-sample least-squares quadric of FeelFoot, its pseudo-inverse computed once per radius.
+class FootFeeler {
+ public:
+  explicit FootFeeler(double radius) {
+    Eigen::Matrix<double, kSamples, 6> A;
+    for (int k = 0; k < kSamples; ++k) {
+      const int ring = k == 0 ? 0 : (k - 1) / 8 + 1;  // 0: the spot, 1: outer, 2: inner circle.
+      const double r = ring == 0 ? 0.0 : ring == 1 ? radius : 0.5 * radius;
+      const double a = ((k - 1) % 8 + (ring == 2 ? 0.5 : 0.0)) * kPi / 4;
+      dx_[k] = ring == 0 ? 0.0 : r * std::cos(a);
+      dy_[k] = ring == 0 ? 0.0 : r * std::sin(a);
+      A.row(k) << 1, dx_[k], dy_[k], 0.5 * dx_[k] * dx_[k], dx_[k] * dy_[k], 0.5 * dy_[k] * dy_[k];
+      // Plane through one circle: g = sum h_k d_k / (4 r^2) (sum d_k d_k^T = 4 r^2 I, sum d_k = 0).
+      if (ring > 0) ring_weight_[k] = 1.0 / (4 * r * r);
+    }
+    pinv_ = (A.transpose() * A).ldlt().solve(A.transpose());
+    design_ = A;
+  }
+
+  FootFeel Feel(const Terrain& t, double x, double y) const {
+    Eigen::Matrix<double, kSamples, 1> h;
+    Eigen::Vector2d g_ring[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+    for (int k = 0; k < kSamples; ++k) {
+      h[k] = t.Height(x + dx_[k], y + dy_[k]);
+      if (k > 0) g_ring[(k - 1) / 8] += ring_weight_[k] * h[k] * Eigen::Vector2d(dx_[k], dy_[k]);
+    }
+    const Eigen::Matrix<double, 6, 1> q = pinv_ * h;
+    FootFeel f;
+    f.bumpiness_m = std::sqrt((design_ * q - h).squaredNorm() / kSamples);
+    const Eigen::Vector2d g(q[1], q[2]);
+    Eigen::Matrix2d H;
+    H << q[3], q[4], q[4], q[5];
+    PrincipalCurvatures(g, H, &f.kmin, &f.kmax);
+    f.slope_deg = std::atan(g.norm()) * 180 / kPi;
+    const Eigen::Vector3d n0 = Eigen::Vector3d(-g_ring[0].x(), -g_ring[0].y(), 1).normalized();
+    const Eigen::Vector3d n1 = Eigen::Vector3d(-g_ring[1].x(), -g_ring[1].y(), 1).normalized();
+    f.irregularity_deg = std::acos(std::clamp(n0.dot(n1), -1.0, 1.0)) * 180 / kPi;
+    return f;
+  }
+
+ private:
+  static constexpr int kSamples = 17;
+  double dx_[kSamples], dy_[kSamples], ring_weight_[kSamples] = {};
+  Eigen::Matrix<double, 6, kSamples> pinv_;
+  Eigen::Matrix<double, kSamples, 6> design_;
+};
+
+}  // namespace
+
+FootFeel FeelFoot(const Terrain& terrain, double x, double y, double radius_m) {
+  return FootFeeler(radius_m).Feel(terrain, x, y);
 }
 
 std::vector<Walker> PlanWalkers(const FootstepOptions& o, uint64_t seed) {
@@ -148,7 +243,13 @@ std::vector<Foothold> SimulateWalker(const Terrain& terrain, const FootstepOptio
                 ": step lengths >= 0.05 m, lateral offset and phase >= 0 expected");
   Rng rng(seed, w.stream);
   std::vector<Foothold> out;
-  const int reach = static_cast<int>(std::floor(o.search_radius_m / o.search_spacing_m + 1e-9));
+  const bool trail = terrain.definition().kind == "trail";
+  const TrailWalkerOptions& tw = o.trail_walker;
+  const double radius = trail ? tw.search_radius_m : o.search_radius_m;
+  const double spacing = trail ? tw.search_spacing_m : o.search_spacing_m;
+  const int reach = static_cast<int>(std::floor(radius / spacing + 1e-9));
+  std::optional<FootFeeler> feeler;
+  if (trail) feeler.emplace(tw.feel_radius_m);
   double prev_x = x_start + o.first_ahead_m + w.phase_m;
   for (int step = 0;; ++step) {
     Foothold f;
@@ -161,29 +262,49 @@ std::vector<Foothold> SimulateWalker(const Terrain& terrain, const FootstepOptio
     f.nominal = Eigen::Vector2d(prev_x + f.step_length_m,
                                 side * (w.lateral_offset_m + rng.Uniform(-o.lateral_jitter_m, o.lateral_jitter_m)));
     if (f.nominal.x() > x_end + o.last_beyond_m) break;
+    // The rough-trail walker's care for this step (drawn after the plan: the flat-seeking
+    // walker's stream is unchanged).
+    const double care = trail ? rng.Uniform(tw.care_min, 1.0) : 1.0;
     double best_cost = std::numeric_limits<double>::infinity();
     bool best_ok = false;
+    double best_x = f.nominal.x(), best_y = f.nominal.y();
     for (int j = -reach; j <= reach; ++j)
       for (int i = -reach; i <= reach; ++i) {
-        const double dx = i * o.search_spacing_m, dy = j * o.search_spacing_m;
+        const double dx = i * spacing, dy = j * spacing;
         const double dist = std::hypot(dx, dy);
-        if (dist > o.search_radius_m + 1e-12) continue;
+        if (dist > radius + 1e-12) continue;
         const double x = f.nominal.x() + dx, y = f.nominal.y() + dy;
-        const SurfaceTruth t = terrain.Truth(x, y);
-        const double kabs = std::max(std::abs(t.kmin), std::abs(t.kmax));
-        const double rough = FootRoughness(terrain, x, y, o.foot_radius_m);
-        const bool ok = t.slope_deg <= o.max_slope_deg && kabs <= o.max_abs_curvature_per_m &&
-                        rough <= o.max_roughness_m;
-        const double cost = 0.5 * dist / std::max(o.search_radius_m, 1e-9) + t.slope_deg / o.max_slope_deg +
-                            kabs / o.max_abs_curvature_per_m + rough / o.max_roughness_m;
-        // A flat-enough spot always beats one that is not; then the lower cost (first wins ties).
+        bool ok;
+        double cost;
+        if (trail) {
+          const FootFeel feel = feeler->Feel(terrain, x, y);
+          const double convex = std::max(0.0, -feel.kmin), concave = std::max(0.0, feel.kmax);
+          ok = feel.slope_deg <= tw.max_slope_deg && convex <= tw.max_convex_per_m &&
+               feel.irregularity_deg <= tw.max_irregularity_deg;
+          cost = tw.distance_weight * dist / std::max(radius, 1e-9) +
+                 care * (tw.slope_weight * feel.slope_deg / tw.max_slope_deg +
+                         tw.irregularity_weight * feel.irregularity_deg / tw.max_irregularity_deg +
+                         (tw.convex_weight * convex + tw.concave_weight * concave) / tw.max_convex_per_m);
+        } else {
+          const SurfaceTruth t = terrain.Truth(x, y);
+          const double kabs = std::max(std::abs(t.kmin), std::abs(t.kmax));
+          const double rough = FootRoughness(terrain, x, y, o.foot_radius_m);
+          ok = t.slope_deg <= o.max_slope_deg && kabs <= o.max_abs_curvature_per_m && rough <= o.max_roughness_m;
+          cost = 0.5 * dist / std::max(o.search_radius_m, 1e-9) + t.slope_deg / o.max_slope_deg +
+                 kabs / o.max_abs_curvature_per_m + rough / o.max_roughness_m;
+        }
+        // An acceptable (flat-enough) spot always beats one that is not; then the lower cost
+        // (first wins ties).
         if ((ok && !best_ok) || (ok == best_ok && cost < best_cost)) {
           best_ok = ok;
           best_cost = cost;
-          f.truth = t;
-          f.roughness_m = rough;
+          best_x = x;
+          best_y = y;
         }
       }
+    // The truth, and the flat-seeking walker's roughness (truth/footsteps.csv), at the spot.
+    f.truth = terrain.Truth(best_x, best_y);
+    f.roughness_m = FootRoughness(terrain, best_x, best_y, o.foot_radius_m);
     f.flat_enough = best_ok;
     prev_x = f.truth.point.x();
     out.push_back(f);

@@ -21,6 +21,23 @@
 // minimising cost = 0.5 dist / R + slope / max_slope + |k|max / max_k + roughness / max_rough;
 // when no candidate is flat enough the least costly one is taken and flagged.
 //
+// On a terrain of kind "trail" the foot judges candidates like a person on a rough trail instead
+// (FootstepOptions::trail_walker): people there do not look for flat ground, they step onto
+// rock tops, slopes and into the gaps between stones (paper Table I: the human patches' mean
+// kmax is positive, so people step into concave gaps; their DoNG averages 12 deg), and they
+// judge a spot by what the whole foot would stand on, not by a point. The foot feels the
+// least-squares quadric h ~ c + g.d + d^T A d / 2 through 17 samples (the spot, 8 on a circle of
+// feel_radius_m, 8 on one of half that, turned by 22.5 deg): its slope (of g), principal
+// curvatures kmin <= kmax (of g and A, as Terrain::Truth) and irregularity (the angle between
+// the normals of the planes through the outer and through the inner circle: the DoN of the
+// foot). A candidate is acceptable when slope <= max_slope_deg, -kmin <= max_convex_per_m and
+// irregularity <= max_irregularity_deg, and the foot takes the acceptable one minimising
+//   cost = w_d dist / R + c (w_s slope / max_slope + w_i irregularity / max_irregularity
+//          + (w_x max(0, -kmin) + w_c max(0, kmax)) / max_convex),
+// where each step draws its own care c ~ U[care_min, 1] (a careful step avoids more, a hasty
+// one lands nearer the plan) and a negative w_c makes concave spots attractive (a gap between
+// stones holds the foot). The truth stored is the terrain's at the chosen spot.
+//
 // Annotation (the paper's human annotators clicked footholds on frames where they were about
 // to be stepped on; humans fixate ~2 steps ahead, ref. [11] of the paper): a foothold is marked
 // on the frame whose camera is closest to fixation_distance_m behind it (horizontal distance,
@@ -47,6 +64,25 @@ namespace trailpatch {
 enum class FootSide { kLeft, kRight };
 const char* FootSideName(FootSide foot);
 
+// The rough-trail walker's judgement (kind "trail"; see the header comment).
+struct TrailWalkerOptions {
+  double search_radius_m = 0.12;        // [m] R.
+  double search_spacing_m = 0.01;       // [m] Candidate grid.
+  double feel_radius_m = 0.1;           // [m] Outer sample circle (the patch radius of the paper).
+  double max_slope_deg = 25.0;          // [deg] Of the felt quadric.
+  double max_convex_per_m = 15.0;       // [1/m] -kmin of the felt quadric.
+  double max_irregularity_deg = 25.0;   // [deg]
+  double distance_weight = 0.5;         // w_d
+  double slope_weight = 1.0;            // w_s
+  double irregularity_weight = 0.5;     // w_i
+  double convex_weight = 0.3;           // w_x
+  double concave_weight = -1.0;         // w_c (negative: concave gaps attract the foot)
+  double care_min = 0.3;                // Lowest per-step care c (c ~ U[care_min, 1]).
+
+  bool Check(std::string* why = nullptr) const;  // Messages name "footsteps.trail_walker.*".
+  Json ToJson() const;
+};
+
 struct FootstepOptions {
   int subjects = 1;                      // Simulated people, annotated "synth-1".."synth-S".
   int passes = 1;                        // Walks of each subject along the trail (pass 1..P).
@@ -70,8 +106,12 @@ struct FootstepOptions {
   double visibility_tolerance_m = 0.003; // [m] Exact first hit vs. the foothold.
   int border_px = 5;                     // [px]
   double duplicate_radius_px = 3.0;      // [px] Annotations on one frame stay farther apart.
+  // How a foot judges spots on a terrain of kind "trail" (the fields search_radius_m ..
+  // max_roughness_m above are the flat-seeking walker's, used on every other kind).
+  TrailWalkerOptions trail_walker;
 
   bool Check(std::string* why = nullptr) const;
+  // Every field; SynthOptions::ToJson leaves "trail_walker" out for the kinds that do not use it.
   Json ToJson() const;
 };
 
@@ -104,8 +144,19 @@ struct Foothold {
 // Max |h - tangent plane at (x, y)| over 16 points on circles of radius r and r/2.
 double FootRoughness(const Terrain& terrain, double x, double y, double radius_m);
 
+// What a foot standing on (x, y) feels (the rough-trail walker, header comment).
+struct FootFeel {
+  double slope_deg = 0;         // [deg] Of the felt quadric's gradient.
+  double kmin = 0, kmax = 0;    // [1/m] Its principal curvatures (paper sign: concave positive).
+  double irregularity_deg = 0;  // [deg] Angle between the outer and inner circles' plane normals.
+  double bumpiness_m = 0;       // [m] RMS residual of the quadric: bumps it does not explain.
+};
+FootFeel FeelFoot(const Terrain& terrain, double x, double y, double radius_m);
+
 // One walker's footholds whose planned spots lie in (x_start + first_ahead_m + phase,
-// x_end + last_beyond_m]. Deterministic: draws from Rng(seed, walker.stream) only.
+// x_end + last_beyond_m]. Deterministic: draws from Rng(seed, walker.stream) only. The foot
+// judges spots like the rough-trail walker when terrain.definition().kind is "trail", else like
+// the flat-seeking one.
 std::vector<Foothold> SimulateWalker(const Terrain& terrain, const FootstepOptions& options,
                                      const Walker& walker, double x_start_m, double x_end_m,
                                      uint64_t seed);

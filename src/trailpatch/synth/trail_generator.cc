@@ -134,11 +134,14 @@ TerrainOptions EffectiveTerrainOptions(const SynthOptions& o) {
 }
 
 Json SynthOptions::ToJson() const {
-  Json t = EffectiveTerrainOptions(*this).ToJson();
+  Json t = EffectiveTerrainOptions(*this).ToJson(), f = footsteps.ToJson();
   // The trail kind's options only where they determine the output: recordings of the other
   // kinds keep the bytes (and the content hashes their annotations refer to) they had before
   // the trail kind existed.
-  if (terrain.kind != "trail") t.erase("trail");
+  if (terrain.kind != "trail") {
+    t.erase("trail");
+    f.erase("trail_walker");
+  }
   return {{"seed", seed},
           {"frames", frames},
           {"frame_rate_hz", frame_rate_hz},
@@ -148,7 +151,7 @@ Json SynthOptions::ToJson() const {
           {"render", render.ToJson()},
           {"noise", noise.ToJson()},
           {"imu", imu.ToJson()},
-          {"footsteps", footsteps.ToJson()},
+          {"footsteps", f},
           {"sensor", sensor}};
 }
 
