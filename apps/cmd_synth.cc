@@ -1,4 +1,4 @@
-// trailpatch synth --out DIR [--frames N] [--seed S] [--terrain rocks|steps|slope|flat]
+// trailpatch synth --out DIR [--frames N] [--seed S] [--terrain trail|rocks|steps|slope|flat]
 //                 [--subjects N] [--passes N]:
 // a synthetic rocky-trail recording with analytic ground truth (synth/trail_generator.h).
 #include <cstdio>
@@ -13,12 +13,15 @@ namespace trailpatch {
 
 int RunSynth(int argc, char** argv) {
   ArgParser args("synth",
-                 "--out DIR [--frames N] [--seed S] [--terrain rocks|steps|slope|flat] [--subjects N] [--passes N]");
+                 "--out DIR [--frames N] [--seed S] [--terrain trail|rocks|steps|slope|flat] [--subjects N] [--passes N]");
   const SynthOptions defaults;
   args.AddRequired("out", "output directory (a trailpatch recording + truth/ + annotations/)");
   args.AddOption("frames", "number of depth frames at 30 Hz", std::to_string(defaults.frames));
   args.AddOption("seed", "random seed: the same seed gives byte-identical output", "1");
-  args.AddOption("terrain", "terrain kind: rocks, steps, slope or flat", defaults.terrain.kind);
+  args.AddOption("terrain",
+                 "terrain kind: trail (as rough as the paper's trails: changing grade and cross-slope, packed "
+                 "stones, ridges, hollows, ledges; people step onto tops and into gaps), rocks, steps, slope or flat",
+                 defaults.terrain.kind);
   args.AddOption("threads", "threads (0 = all cores; the output does not depend on it)", "0");
   args.AddOption("speed", "walking speed [m/s]", "1.3");
   args.AddOption("height", "camera height above the ground [m]", "1.0");

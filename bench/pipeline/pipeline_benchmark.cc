@@ -46,6 +46,7 @@ const Data& TheData() {
         (std::filesystem::temp_directory_path() / "trailpatch_bench_pipeline").string();
     std::filesystem::remove_all(dir);
     SynthOptions so;
+    so.terrain.kind = "rocks";  // The frames README "Speed" was measured on (the default is "trail").
     so.seed = 20140531;
     so.frames = kRecordingFrames;
     GenerateSyntheticTrail(dir, so);

@@ -8,7 +8,10 @@
 //   BM_KinectNoise         noise + dropouts on one rendered frame
 //   BM_WriteFrame          mm quantisation + 16-bit depth PNG + RGB PNG (atomic writes)
 //   BM_SynthRecording      the whole command (terrain, render, noise, PNGs, IMU, footsteps,
-//                          truth) for 60 frames on 2 threads; counter frames_per_s
+//                          truth) for 60 frames on 2 threads; counter frames_per_s. Run for the
+//                          default kind (trail) and for rocks (the default before it), so one
+//                          run compares them.
+// BM_TerrainEvaluate and BM_RenderFrame run on rocks, steps and trail.
 #include <benchmark/benchmark.h>
 
 #include <pcl/point_cloud.h>
@@ -52,8 +55,16 @@ Scene& RocksScene() {
   return scene;
 }
 
+Scene& TrailScene() {
+  static Scene scene("trail");
+  return scene;
+}
+
+// Benchmark argument -> terrain kind.
+const char* KindOf(int64_t k) { return k == 0 ? "rocks" : k == 1 ? "steps" : "trail"; }
+
 void BM_TerrainEvaluate(benchmark::State& state) {
-  Scene& s = RocksScene();
+  Scene& s = state.range(0) == 2 ? TrailScene() : RocksScene();
   Rng rng(7);
   std::vector<Eigen::Vector2d> pts(4096);
   for (auto& p : pts) p = Eigen::Vector2d(rng.Uniform(0.5, 4.0), rng.Uniform(-2, 2));
@@ -65,12 +76,13 @@ void BM_TerrainEvaluate(benchmark::State& state) {
     benchmark::DoNotOptimize(tp);
   }
   state.SetItemsProcessed(state.iterations());
+  state.SetLabel(KindOf(state.range(0)));
 }
-BENCHMARK(BM_TerrainEvaluate);
+BENCHMARK(BM_TerrainEvaluate)->Arg(0)->Arg(2);
 
 void BM_RenderFrame(benchmark::State& state) {
-  static Scene rocks("rocks"), steps("steps");
-  Scene& s = state.range(1) ? steps : rocks;
+  static Scene steps("steps");
+  Scene& s = state.range(1) == 0 ? RocksScene() : state.range(1) == 1 ? steps : TrailScene();
   const bool rgb = state.range(0) != 0;
   RenderOptions ro = s.options.render;
   ro.rgb = rgb;
@@ -88,9 +100,10 @@ void BM_RenderFrame(benchmark::State& state) {
   state.counters["valid_fraction"] = static_cast<double>(hits) / std::max<size_t>(state.iterations() * f.depth_m.size(), 1);
   state.counters["fallback_per_frame"] = static_cast<double>(fallback) / std::max<size_t>(state.iterations(), 1);
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetLabel(std::string(state.range(1) ? "steps" : "rocks") + (rgb ? " depth+rgb" : " depth only"));
+  state.SetLabel(std::string(KindOf(state.range(1))) + (rgb ? " depth+rgb" : " depth only"));
 }
-BENCHMARK(BM_RenderFrame)->Args({1, 0})->Args({0, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+// Args: (rgb, kind).
+BENCHMARK(BM_RenderFrame)->Args({1, 0})->Args({0, 0})->Args({1, 1})->Args({1, 2})->Args({0, 2})->Unit(benchmark::kMillisecond);
 
 void BM_PclRangeImagePlanar(benchmark::State& state) {
   Scene& s = RocksScene();
@@ -153,6 +166,7 @@ void BM_SynthRecording(benchmark::State& state) {
   SynthOptions o;
   o.frames = static_cast<int>(state.range(0));
   o.threads = static_cast<int>(state.range(1));
+  o.terrain.kind = KindOf(state.range(2));
   const std::string dir = (std::filesystem::temp_directory_path() / "trailpatch_bench_synth_rec").string();
   for (auto _ : state) {
     state.PauseTiming();
@@ -163,8 +177,10 @@ void BM_SynthRecording(benchmark::State& state) {
   std::filesystem::remove_all(dir);
   state.counters["frames_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations() * o.frames), benchmark::Counter::kIsRate);
+  state.SetLabel(o.terrain.kind);
 }
-BENCHMARK(BM_SynthRecording)->Args({60, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+// Args: (frames, threads, kind): the default kind (trail) and rocks, the default before it.
+BENCHMARK(BM_SynthRecording)->Args({60, 2, 2})->Args({60, 2, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 }  // namespace trailpatch

@@ -15,6 +15,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 Terrain RollingGround() {
   TerrainOptions o;
+  o.kind = "rocks";
   o.x_min_m = -2;
   o.x_max_m = 20;
   return Terrain(GenerateTerrain(o, 4));

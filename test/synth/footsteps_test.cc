@@ -16,6 +16,7 @@ namespace {
 
 Terrain RockyTrail(uint64_t seed) {
   TerrainOptions o;
+  o.kind = "rocks";  // The flat-seeking walker's tests (the default kind is "trail").
   o.x_min_m = -2;
   o.x_max_m = 30;
   return Terrain(GenerateTerrain(o, seed));

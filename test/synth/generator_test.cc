@@ -31,18 +31,23 @@ std::map<std::string, std::string> ReadTree(const std::string& dir) {
   return files;
 }
 
-SynthOptions Small(int frames, int threads) {
+SynthOptions Small(int frames, int threads, const std::string& kind = "rocks") {
   SynthOptions o;
+  o.terrain.kind = kind;
   o.seed = test::BaseSeed();
   o.frames = frames;
   o.threads = threads;
   return o;
 }
 
-TEST(GeneratorTest, ByteIdenticalForOneAndTwoThreads) {
-  const std::string a = test::ScratchDir("synth_det_1"), b = test::ScratchDir("synth_det_2");
-  GenerateSyntheticTrail(a, Small(24, 1));
-  GenerateSyntheticTrail(b, Small(24, 2));
+// For the default kind (trail) and for rocks.
+class ByteIdentical : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ByteIdentical, ForOneAndTwoThreads) {
+  const std::string kind = GetParam();
+  const std::string a = test::ScratchDir("synth_det_1_" + kind), b = test::ScratchDir("synth_det_2_" + kind);
+  GenerateSyntheticTrail(a, Small(24, 1, kind));
+  GenerateSyntheticTrail(b, Small(24, 2, kind));
   const auto fa = ReadTree(a), fb = ReadTree(b);
   ASSERT_EQ(fa.size(), fb.size());
   EXPECT_GE(fa.size(), 24u * 2 + 7);  // depth + rgb per frame, recording, truth, annotations.
@@ -51,13 +56,24 @@ TEST(GeneratorTest, ByteIdenticalForOneAndTwoThreads) {
     ASSERT_NE(it, fb.end()) << name;
     EXPECT_TRUE(bytes == it->second) << name << " differs between 1 and 2 threads";
   }
+  EXPECT_EQ(ReadJsonFile(a + "/truth/terrain.json")["kind"], kind);
   // Another seed gives another recording.
-  const std::string c = test::ScratchDir("synth_det_3");
-  SynthOptions other = Small(24, 2);
+  const std::string c = test::ScratchDir("synth_det_3_" + kind);
+  SynthOptions other = Small(24, 2, kind);
   other.seed += 1;
   GenerateSyntheticTrail(c, other);
   EXPECT_NE(ReadFileToString(c + "/depth/000010.png"), fa.at("depth/000010.png"));
   EXPECT_NE(ReadFileToString(c + "/truth/terrain.json"), fa.at("truth/terrain.json"));
+}
+INSTANTIATE_TEST_SUITE_P(GeneratorTest, ByteIdentical, ::testing::Values("trail", "rocks"));
+
+TEST(GeneratorTest, TrailIsTheDefaultKind) {
+  EXPECT_EQ(SynthOptions().terrain.kind, "trail");
+  EXPECT_EQ(TerrainOptions().kind, "trail");
+  std::string out;
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " synth --help", &out), 0) << out;
+  EXPECT_NE(out.find("trail"), std::string::npos) << out;
+  EXPECT_NE(out.find("(default trail)"), std::string::npos) << out;
 }
 
 class GeneratedRecording : public ::testing::Test {
@@ -321,6 +337,7 @@ TEST(GeneratorTest, SubjectsAndPassesOnOneRecording) {
 // recording's content hash changed because recording.json's source records the new options.
 TEST(GeneratorTest, DefaultsKeepTheSingleWalkerOutput) {
   SynthOptions o;
+  o.terrain.kind = "rocks";  // The default before the trail kind.
   o.seed = 3;
   o.frames = 60;
   const std::string dir = test::ScratchDir("synth_single_walker");

@@ -225,6 +225,7 @@ TEST(TerrainTest, IntersectRayKnownAnswers) {
 
 TEST(TerrainTest, GenerateRespectsRangesAndKinds) {
   TerrainOptions o;
+  o.kind = "rocks";
   const TerrainDefinition rocks = GenerateTerrain(o, 3);
   EXPECT_EQ(rocks.kind, "rocks");
   EXPECT_GT(rocks.rocks.size(), 100u);
@@ -248,8 +249,9 @@ TEST(TerrainTest, GenerateRespectsRangesAndKinds) {
   ASSERT_GT(steps.steps.size(), 5u);
   for (size_t i = 1; i < steps.steps.size(); ++i) EXPECT_GT(steps.steps[i].x_m, steps.steps[i - 1].x_m + 0.79);
   // Deterministic in the seed.
-  EXPECT_EQ(GenerateTerrain(TerrainOptions{}, 3).ToJson(), rocks.ToJson());
-  EXPECT_NE(GenerateTerrain(TerrainOptions{}, 4).ToJson(), rocks.ToJson());
+  o.kind = "rocks";
+  EXPECT_EQ(GenerateTerrain(o, 3).ToJson(), rocks.ToJson());
+  EXPECT_NE(GenerateTerrain(o, 4).ToJson(), rocks.ToJson());
 }
 
 // The trail profile Z(x) + G(x) phi(y): cubic B-splines reproduce quadratics, so controls

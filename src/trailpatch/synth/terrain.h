@@ -280,7 +280,7 @@ struct TrailTerrainOptions {
 
 // How `trailpatch synth` draws a terrain.
 struct TerrainOptions {
-  std::string kind = "rocks";  // rocks | steps | slope | flat | trail
+  std::string kind = "trail";  // trail | rocks | steps | slope | flat
   // Area that gets rocks [m] (world); the ground itself is defined everywhere.
   double x_min_m = -2.0, x_max_m = 20.0;
   double y_half_width_m = 3.5;
