@@ -20,7 +20,7 @@ class CliAccuracy : public ::testing::Test {
     dir_ = new std::string(test::ScratchDir("cli_accuracy"));
     const std::string cli = test::CliPath();
     std::string log;
-    ASSERT_EQ(test::RunCommand(cli + " synth --out " + Rec() + " --frames 30 --no-noise --no-rgb --threads 2", &log), 0) << log;
+    ASSERT_EQ(test::RunCommand(cli + " synth --out " + Rec() + " --frames 30 --terrain rocks --no-noise --no-rgb --threads 2", &log), 0) << log;
     ASSERT_EQ(test::RunCommand(cli + " auto --recording " + Rec() + " --out " + *dir_ + "/p.json --frames 0,12,29 --threads 2", &log), 0) << log;
     ASSERT_EQ(test::RunCommand(cli + " human --recording " + Rec() + " --annotations " + Rec() +
                                    "/annotations/footsteps.json --out " + *dir_ + "/h.json --threads 2",
