@@ -28,6 +28,7 @@
 #include "test_util.h"
 #include "trailpatch/annotation/footstep_patch.h"
 #include "trailpatch/pipeline/options.h"
+#include "trailpatch/stats/statistics.h"
 #include "trailpatch/study/human.h"
 #include "trailpatch/synth/kinect_noise.h"
 #include "trailpatch/synth/render.h"
@@ -39,17 +40,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::lround(q * (v.size() - 1)))];
+// An empty sample (no fitted patch at all) prints as NaN and fails the targets.
+double MedianOf(const std::vector<double>& v) { return v.empty() ? NAN : Median(v); }
+double QuantileOf(const std::vector<double>& v, double q) {
+  return v.empty() ? NAN : Quantile(v, q);
 }
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -131,9 +125,9 @@ struct Errors {
   void Print(const char* profile, const std::string& scene) const {
     std::printf("%-20s %-8s fitted %2d/%2d  vertex %.1f / %.1f mm  DoNG %.2f / %.2f deg  "
                 "normal %.2f / %.2f deg  |dkmin| %.2f  |dkmax| %.2f (median / p90)\n",
-                scene.c_str(), profile, fitted, attempts, Median(vertex_mm),
-                Quantile(vertex_mm, 0.9), Median(dong_deg), Quantile(dong_deg, 0.9),
-                Median(normal_deg), Quantile(normal_deg, 0.9), Median(kmin), Median(kmax));
+                scene.c_str(), profile, fitted, attempts, MedianOf(vertex_mm),
+                QuantileOf(vertex_mm, 0.9), MedianOf(dong_deg), QuantileOf(dong_deg, 0.9),
+                MedianOf(normal_deg), QuantileOf(normal_deg, 0.9), MedianOf(kmin), MedianOf(kmax));
   }
 };
 
@@ -211,11 +205,11 @@ TEST(CurvedTruth, FootstepPatchesOnRockTopsRidgesAndGapsSeenOffAxis) {
     pap.Print("paper", sc.name);
     ASSERT_GE(view, 10) << sc.name << ": too few views see the spot";
     EXPECT_GE(acc.fitted, acc.attempts * 9 / 10) << sc.name;
-    EXPECT_LE(Median(acc.vertex_mm), 5.0) << sc.name;
-    EXPECT_LE(Median(acc.dong_deg), sc.max_dong_deg) << sc.name;
-    EXPECT_LE(Median(acc.normal_deg), sc.max_normal_deg) << sc.name;
+    EXPECT_LE(MedianOf(acc.vertex_mm), 5.0) << sc.name;
+    EXPECT_LE(MedianOf(acc.dong_deg), sc.max_dong_deg) << sc.name;
+    EXPECT_LE(MedianOf(acc.normal_deg), sc.max_normal_deg) << sc.name;
     // The paper profile's vertex is centimetres off the footstep on every one of these spots.
-    EXPECT_GT(Median(pap.vertex_mm), 10.0) << sc.name;
+    EXPECT_GT(MedianOf(pap.vertex_mm), 10.0) << sc.name;
   }
 }
 
