@@ -23,7 +23,8 @@ constexpr uint64_t kTerrainStream = 0x7465727261696eull;  // "terrain"
 // Limits that keep a corrupt terrain.json from asking for absurd memory.
 constexpr size_t kMaxRocks = 2000000, kMaxWaves = 64, kMaxSteps = 200000, kMaxProfile = 200000;
 constexpr double kMaxCoordinateM = 1e5;
-constexpr double kMaxRockCells = 4e6;
+constexpr double kMaxRockCells = 1.6e7;  // 250000 m^2 of 7.5 cm cells.
+constexpr double kSlopeCellM = 0.15;          // [m] Grid of the rocks' global slope bound.
 // A step edge further than this many widths from x contributes exactly (to double precision)
 // its full rise or nothing: 1 - tanh(20) = 8.5e-18.
 constexpr double kStepReach = 20.0;
@@ -260,6 +261,7 @@ Terrain::Terrain(TerrainDefinition definition) : def_(std::move(definition)) {
     // B_a(t) = sum_m M[a][m] t^m, so an evaluation is a 2D Horner scheme (exact algebra; the
     // result differs from the basis-sum form only by rounding).
     const GroundSpline& g = def_.spline;
+    spline_inv_spacing_ = 1.0 / g.spacing_m;
     static const double M[4][4] = {{1.0 / 6, -3.0 / 6, 3.0 / 6, -1.0 / 6},
                                    {4.0 / 6, 0.0, -6.0 / 6, 3.0 / 6},
                                    {1.0 / 6, 3.0 / 6, 3.0 / 6, -3.0 / 6},
@@ -377,17 +379,27 @@ Terrain::Terrain(TerrainDefinition definition) : def_(std::move(definition)) {
   cell_start_ = count;
   cell_rocks_.resize(cell_start_.back());
   std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-  std::vector<double> cell_slope(ncell, 0.0);
   for (size_t i = 0; i < rocks_.size(); ++i) {  // In index order: lists stay sorted.
     int ix0, ix1, iy0, iy1;
     cell_range(i, &ix0, &ix1, &iy0, &iy1);
-    const double h = std::abs(def_.rocks[i].height_m), b = def_.rocks[i].radius_minor_m;
     for (int iy = iy0; iy <= iy1; ++iy)
-      for (int ix = ix0; ix <= ix1; ++ix) {
-        const size_t c = size_t(iy) * ncx_ + ix;
-        cell_rocks_[fill[c]++] = static_cast<uint32_t>(i);
-        cell_slope[c] += kRockSlopeFactor * h / b;
-      }
+      for (int ix = ix0; ix <= ix1; ++ix) cell_rocks_[fill[size_t(iy) * ncx_ + ix]++] = static_cast<uint32_t>(i);
+  }
+  // The rocks' share of the global slope bound: the largest sum of 1.7174 |H| / b over the rocks
+  // whose bounding box meets one cell of a 15 cm grid (the hash's cell size before it was
+  // halved: the bound, which only tests compare with, keeps its value).
+  const int nsx = static_cast<int>(std::floor((x1 - x0) / kSlopeCellM)) + 1;
+  const int nsy = static_cast<int>(std::floor((y1 - y0) / kSlopeCellM)) + 1;
+  std::vector<double> cell_slope(size_t(nsx) * nsy, 0.0);
+  for (size_t i = 0; i < rocks_.size(); ++i) {
+    const Rock& r = def_.rocks[i];
+    const int sx0 = std::max(0, static_cast<int>(std::floor((r.x_m - ex[i] - x0) / kSlopeCellM)));
+    const int sx1 = std::min(nsx - 1, static_cast<int>(std::floor((r.x_m + ex[i] - x0) / kSlopeCellM)));
+    const int sy0 = std::max(0, static_cast<int>(std::floor((r.y_m - ey[i] - y0) / kSlopeCellM)));
+    const int sy1 = std::min(nsy - 1, static_cast<int>(std::floor((r.y_m + ey[i] - y0) / kSlopeCellM)));
+    const double h = std::abs(r.height_m), b = r.radius_minor_m;
+    for (int iy = sy0; iy <= sy1; ++iy)
+      for (int ix = sx0; ix <= sx1; ++ix) cell_slope[size_t(iy) * nsx + ix] += kRockSlopeFactor * h / b;
   }
   slope_bound_ += *std::max_element(cell_slope.begin(), cell_slope.end());
 }
@@ -431,7 +443,7 @@ void Terrain::Spline(double x, double y, TerrainPoint* out, bool hessian) const 
   // Cell (i, j) = floor of the lattice coordinates, (tu, tv) in [0, 1)^2 inside it. Cells are
   // clamped to [-2, n + 1]: beyond, all four controls of a cell are border values and the
   // surface is flat there either way.
-  const double inv = 1.0 / g.spacing_m;
+  const double inv = spline_inv_spacing_;
   const double u = std::clamp((x - g.x0_m) * inv, -2.0, g.nx + 1.5);
   const double v = std::clamp((y - g.y0_m) * inv, -2.0, g.ny + 1.5);
   const double fu = std::floor(u), fv = std::floor(v);

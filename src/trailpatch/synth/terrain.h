@@ -153,7 +153,7 @@ void PrincipalCurvatures(const Eigen::Vector2d& gradient, const Eigen::Matrix2d&
 
 class Terrain {
  public:
-  static constexpr double kRockCellM = 0.15;  // [m] Rock hash cell size.
+  static constexpr double kRockCellM = 0.075;  // [m] Rock hash cell size.
 
   Terrain() : Terrain(TerrainDefinition{}) {}
   // Throws Error when the definition does not pass Check().
@@ -211,6 +211,7 @@ class Terrain {
   std::vector<RockEval> rocks_;
   std::vector<double> wave_k_, wave_cx_, wave_cy_;
   std::vector<double> spline_cells_;  // Per cell, 16 power-form coefficients (see Spline()).
+  double spline_inv_spacing_ = 1;      // 1 / spacing, once (the same quotient every evaluation).
   std::vector<double> profile_cells_;  // Per profile cell, 4 + 4 power-form coefficients (Z, G).
   double profile_inv_spacing_ = 1, profile_inv_reach_ = 1;
   // Profile bounds (header comment): D1(Z), D2(Z), D1(G), D2(G), max |G|.
