@@ -316,9 +316,10 @@ TEST(TerrainTest, TrailHasGradesRockTopsRidgesAndConcaveGaps) {
     grade_min = std::min(grade_min, std::abs(std::atan(g.x())) * 180 / kPi);
     cross_max = std::max(cross_max, std::abs(std::atan(g.y())) * 180 / kPi);
   }
-  EXPECT_GE(grade_max, 8.0);
+  // The B-spline rounds the control grades' peaks off a little.
+  EXPECT_GE(grade_max, 0.6 * o.trail.grade_max_deg);
   EXPECT_LE(grade_max, o.trail.grade_max_deg + 1e-9);
-  EXPECT_LT(grade_min, grade_max - 4.0);  // The grade changes along the trail.
+  EXPECT_LT(grade_min, grade_max - 3.0);  // The grade changes along the trail.
   EXPECT_GE(cross_max, 1.5);
   EXPECT_LE(cross_max, o.trail.cross_slope_max_deg + 1e-9);
   // Ledges: sharp-ish step edges.

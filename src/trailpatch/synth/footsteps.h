@@ -75,7 +75,7 @@ struct TrailWalkerOptions {
   double distance_weight = 0.5;         // w_d
   double slope_weight = 1.0;            // w_s
   double irregularity_weight = 0.5;     // w_i
-  double convex_weight = 0.3;           // w_x
+  double convex_weight = 0.0;           // w_x (0: only max_convex_per_m keeps the foot off sharp tops)
   double concave_weight = -1.0;         // w_c (negative: concave gaps attract the foot)
   double care_min = 0.3;                // Lowest per-step care c (c ~ U[care_min, 1]).
 

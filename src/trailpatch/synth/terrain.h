@@ -234,22 +234,22 @@ struct TrailTerrainOptions {
   // Profile: grade and cross-slope at control points every profile_spacing_m along x, each a
   // random walk (change U[-c, c] per control, reflected at +-max) from U[-max, max].
   double profile_spacing_m = 2.0;           // [m]
-  double grade_max_deg = 14.0;              // [deg] |grade| along the trail.
-  double grade_change_deg = 6.0;            // [deg] Per control.
+  double grade_max_deg = 9.0;               // [deg] |grade| along the trail.
+  double grade_change_deg = 4.0;            // [deg] Per control.
   double cross_slope_max_deg = 5.0;         // [deg] |cross-slope|.
   double cross_slope_change_deg = 2.5;      // [deg] Per control.
   double cross_reach_m = 4.0;               // [m] TrailProfile::cross_reach_m.
   // Stones: packed domes (the ground between them is concave), like TerrainOptions' rocks.
-  double stone_density_per_m2 = 12.0;        // [1/m^2]
+  double stone_density_per_m2 = 12.0;       // [1/m^2]
   double stone_radius_min_m = 0.12;         // [m] Major semi-axis, log-uniform in [min, max].
   double stone_radius_max_m = 0.35;         // [m]
   double stone_aspect_min = 0.55;           // Minor / major, uniform in [min, 1].
-  double stone_height_ratio_min = 0.15;     // Height / major radius, uniform in [min, max] ...
-  double stone_height_ratio_max = 0.3;
+  double stone_height_ratio_min = 0.1;      // Height / major radius, uniform in [min, max] ...
+  double stone_height_ratio_max = 0.4;
   double stone_height_min_m = 0.02;         // [m] ... then clamped to [min, max].
   double stone_height_max_m = 0.16;         // [m]
   // Ridges: elongated domes (cylinder-like across, kmin = -6 H / b^2 on the crest, kmax small).
-  double ridge_density_per_m2 = 0.5;        // [1/m^2]
+  double ridge_density_per_m2 = 1.0;        // [1/m^2]
   double ridge_radius_min_m = 0.25;         // [m] Major semi-axis a, log-uniform in [min, max].
   double ridge_radius_max_m = 0.6;          // [m]
   double ridge_aspect_min = 0.15;           // b / a, uniform in [min, max].
@@ -258,21 +258,21 @@ struct TrailTerrainOptions {
   double ridge_height_ratio_max = 0.7;      // stone heights' [min, max].
   // Hollows: shallow pits between the stones (domes with a negative height: bowls, concave both
   // ways, kmin = 6 |H| / a^2 at the bottom), where soil has been washed out or trodden down.
-  double hollow_density_per_m2 = 4.0;       // [1/m^2]
+  double hollow_density_per_m2 = 5.0;       // [1/m^2]
   double hollow_radius_min_m = 0.12;        // [m] Major semi-axis, log-uniform in [min, max].
   double hollow_radius_max_m = 0.3;         // [m]
   double hollow_aspect_min = 0.3;           // Minor / major, uniform in [min, max] (troughs
   double hollow_aspect_max = 1.0;           // when elongated: concave across, straight along).
   double hollow_depth_ratio_min = 0.3;      // Depth / minor radius, uniform in [min, max].
-  double hollow_depth_ratio_max = 0.8;
+  double hollow_depth_ratio_max = 0.7;
   // Ledges: sharp-ish step edges across the trail (StepEdge with a small tanh width).
   double ledge_spacing_min_m = 0.6;         // [m] From first_ledge_x_m on.
   double ledge_spacing_max_m = 1.5;         // [m]
   double ledge_rise_min_m = 0.04;           // [m]
   double ledge_rise_max_m = 0.12;           // [m]
   double ledge_down_fraction = 0.4;         // Fraction of ledges that go down.
-  double ledge_width_min_m = 0.008;         // [m] tanh width.
-  double ledge_width_max_m = 0.015;         // [m]
+  double ledge_width_min_m = 0.01;          // [m] tanh width.
+  double ledge_width_max_m = 0.02;          // [m]
   double first_ledge_x_m = 1.0;             // [m]
 
   bool Check(std::string* why = nullptr) const;  // Messages name the field "terrain.trail.*".
