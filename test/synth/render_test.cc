@@ -118,6 +118,15 @@ TEST(RenderTest, StepsAndSlopeDepthIsTheFirstAnalyticHit) {
   }
 }
 
+// The trail kind: packed stones, hollows, ridges, 1-2 cm ledges and the profile, with the
+// renderer's lift resting on the profile's bounds and many more exact-marcher fallbacks.
+TEST(RenderTest, TrailDepthIsTheFirstAnalyticHit) {
+  Scene s(Generated("trail", test::BaseSeed() + 3), 60);
+  size_t compared = 0;
+  for (size_t frame : {5, 40}) CheckAgainstReference(s, frame, 5, &compared);
+  EXPECT_GT(compared, 20000u);
+}
+
 // A boulder in front of the camera hides the ground behind it: those pixels see the boulder
 // (nearer than the ground plane would be) and agree with the exact marcher.
 TEST(RenderTest, BoulderOccludesTheGroundBehindIt) {
