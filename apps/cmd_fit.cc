@@ -28,6 +28,10 @@ int RunFit(int argc, char** argv) {
   args.AddOption("center", "vertex model: auto, free, centroid_line or ray", "auto");
   args.AddOption("anchor", "X,Y,Z [m]: a point of the ray the vertex lies on with --center ray "
                  "(e.g. the footstep's point; default: the ray through the centroid)");
+  args.AddOption("surface-order", "with --center ray: 2 (the paraboloid, LM) or the jet's order 3 "
+                 "or 4 (the accurate profile's: 4)", "2");
+  args.AddOption("ray-kernel", "with --center ray: Gaussian kernel about the vertex [m] (0: none; "
+                 "the accurate profile's: 0.03)", "0");
   args.AddOption("curvature-tolerance", "surface type tolerance [1/m]", "0.1");
   args.AddFlag("no-validation", "report the fit's status without Steps 13-15");
   if (!args.Parse(argc, argv)) return 0;
@@ -52,6 +56,14 @@ int RunFit(int argc, char** argv) {
   }
   const Eigen::Vector3d* anchor_ptr = has_anchor ? &anchor : nullptr;
   options.curvature_tolerance_per_m = args.GetDouble("curvature-tolerance");
+  options.ray_kernel_m = args.GetDouble("ray-kernel");
+  const double order = args.GetDouble("surface-order");
+  if (!(order == 2 || order == 3 || order == 4))
+    ThrowError("trailpatch fit", 0, "--surface-order", "expected 2, 3 or 4, got '" +
+                                                           args.Get("surface-order") + "'");
+  options.surface_order = static_cast<int>(order);
+  if (options.surface_order > 2 && options.center != CenterMode::kRay)
+    ThrowError("trailpatch fit", 0, "--surface-order", "3 and 4 only with --center ray");
   std::string why;
   if (!options.Check(&why)) ThrowError("trailpatch fit", 0, "options", why);
 
@@ -75,7 +87,11 @@ int RunFit(int argc, char** argv) {
   const Eigen::Vector3d n = p.Normal();
   std::printf("points      %s (%s, %zu points, %zu invalid skipped)\n", path.c_str(),
               file.format.c_str(), file.points.size(), file.skipped_invalid);
-  std::printf("status      %s (%d LM iterations)\n", FitStatusName(fit.status), fit.iterations);
+  if (options.surface_order > 2 && fit.iterations == 0)
+    std::printf("status      %s (order-%d jet, no LM)\n", FitStatusName(fit.status),
+                options.surface_order);
+  else
+    std::printf("status      %s (%d LM iterations)\n", FitStatusName(fit.status), fit.iterations);
   std::printf("surface     %s, boundary %s\n", SurfaceTypeName(p.surface), BoundaryTypeName(p.boundary));
   std::printf("k           %.6g %.6g 1/m (kmin %.6g, kmax %.6g)\n", p.k.x(), p.k.y(), p.kmin(), p.kmax());
   std::printf("r           %.9g %.9g %.9g rad\n", p.r.x(), p.r.y(), p.r.z());

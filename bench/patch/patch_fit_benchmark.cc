@@ -6,7 +6,10 @@
 // guess, on the centroid-line model our default settles on for noisy data, and on the free model.
 // The reference times leave out the initial guess, the bounds, the residual and the coverage,
 // which favours Ceres. Single-threaded. 64 neighbourhoods (different noise) are cycled so one
-// lucky case does not set the time.
+// lucky case does not set the time. fit100_ray/ours is the accurate profile's fit: the vertex on
+// the seed's ray, the order-4 jet with a 2.5 cm kernel on 100 points (no LM solve);
+// fit_ray_order/ours/order:K/n:N the same with surface order K on N points (2: the paraboloid's
+// LM solve, the accurate profile before the jet).
 //
 //   build/bench/bench_patch_fit --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
@@ -33,18 +36,25 @@ struct Data {
   std::vector<PatchFit> fits;  // Our results, for the residual / coverage benchmarks.
 };
 
-const Data& GetData() {
-  static const Data d = [] {
+Data MakeData(int n);
+
+// n = 50: the paper's n_f; 100: the accurate profile's (AccurateNeighbourhoodOptions).
+const Data& GetData(int n = 50) {
+  static const Data d50 = MakeData(50), d100 = MakeData(100);
+  return n == 100 ? d100 : d50;
+}
+
+Data MakeData(int n) {
+  {
     Data d;
     for (int i = 0; i < kNeighbourhoods; ++i) {
-      d.hoods.push_back(test::RockNeighbourhood(1000 + i));
+      d.hoods.push_back(test::RockNeighbourhood(1000 + i, nullptr, n));
       const auto& h = d.hoods.back();
       d.guesses.push_back(InitialPatchGuess(h.data(), h.size(), FitOptions()).patch);
       d.fits.push_back(FitPatch(h, FitOptions()));
     }
     return d;
-  }();
-  return d;
+  }
 }
 
 void Report(benchmark::State& state, int ok, long iterations) {
@@ -66,8 +76,8 @@ Eigen::Vector3d Anchor(const std::vector<Eigen::Vector3d>& h) {
 
 // Steps 12 + 14 + 15: FitPatch with the default options (FitOptions' centre kAuto, the paper
 // profile's) or, with `ray`, the accurate profile's vertex on the ray through Anchor().
-void FitWith(benchmark::State& state, const FitOptions& options, bool ray) {
-  const Data& d = GetData();
+void FitWith(benchmark::State& state, const FitOptions& options, bool ray, int n = 50) {
+  const Data& d = GetData(n);
   std::vector<Eigen::Vector3d> anchors;
   for (const auto& h : d.hoods) anchors.push_back(Anchor(h));
   size_t i = 0;
@@ -85,7 +95,15 @@ void FitWith(benchmark::State& state, const FitOptions& options, bool ray) {
 }
 
 void FitDefault(benchmark::State& state) { FitWith(state, FitOptions(), false); }
-void FitRay(benchmark::State& state) { FitWith(state, AccurateFitOptions(), true); }
+// The accurate profile's fit on its 100 points (AccurateNeighbourhoodOptions).
+void FitRay(benchmark::State& state) { FitWith(state, AccurateFitOptions(), true, 100); }
+// The accurate profile's fit with another surface order (its kernel unchanged): the cost of the
+// cubic (3) and quartic (4) nuisance terms, against the paraboloid alone (2).
+void FitRayOrder(benchmark::State& state) {
+  FitOptions o = AccurateFitOptions();
+  o.surface_order = static_cast<int>(state.range(0));
+  FitWith(state, o, true, static_cast<int>(state.range(1)));
+}
 void FitRayNoKernel(benchmark::State& state) {
   FitOptions o = AccurateFitOptions();
   o.ray_kernel_m = 0.0;
@@ -164,7 +182,12 @@ void CeresFree(benchmark::State& state) {
 }
 
 BENCHMARK(FitDefault)->Name("fit50/ours")->Unit(benchmark::kMicrosecond);
-BENCHMARK(FitRay)->Name("fit50_ray/ours")->Unit(benchmark::kMicrosecond);
+BENCHMARK(FitRay)->Name("fit100_ray/ours")->Unit(benchmark::kMicrosecond);
+BENCHMARK(FitRayOrder)
+    ->Name("fit_ray_order/ours")
+    ->ArgNames({"order", "n"})
+    ->ArgsProduct({{2, 3, 4}, {50, 100}})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(FitRayNoKernel)->Name("fit50_ray_no_kernel/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(FitWeightedCovariance)->Name("fit50_weighted_covariance/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(EuclideanResidual)->Name("euclidean_residual50/ours")->Unit(benchmark::kMicrosecond);
@@ -188,6 +211,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
     const auto ours = times_us_.find("fit50/ours");
     if (ours == times_us_.end()) return;
     std::printf("\nfit50/ours median %.2f us (target <= 25 us)\n", ours->second);
+    const auto accurate = times_us_.find("fit100_ray/ours");
+    if (accurate != times_us_.end())
+      std::printf("fit100_ray/ours (accurate profile) median %.2f us (target <= 25 us)\n",
+                  accurate->second);
     for (const char* ref : {"fit50/ceres_line", "fit50/ceres_free"}) {
       const auto it = times_us_.find(ref);
       if (it == times_us_.end()) continue;

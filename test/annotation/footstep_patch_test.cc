@@ -72,7 +72,7 @@ TEST(FootstepPatch, FlatGroundIsAValidLevelPatch) {
   ASSERT_TRUE(f.has_seed);
   EXPECT_EQ(f.seed_pixel, s.scene.ground_pixel.cast<int>());
   EXPECT_EQ(f.fit.status, FitStatus::kOk) << FitStatusName(f.fit.status);
-  EXPECT_EQ(f.neighbourhood_points, 50);  // n_f
+  EXPECT_EQ(f.neighbourhood_points, 100);  // n_f of the accurate profile
   // A plane: both curvatures near 0 (1 mm depth quantization and the bilateral filter of a
   // depth ramp that is not linear in the pixel coordinates leave a little).
   EXPECT_LT(std::abs(f.fit.patch.kmin()), 0.3);

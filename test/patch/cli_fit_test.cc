@@ -207,6 +207,12 @@ TEST(CliFit, BadInputGivesOneLineNamingFileLineAndField) {
   expect_all(ErrorLine("--points " + WriteCsv(dir) + " --center ray --anchor 0,x,1"), {"--anchor"});
   expect_all(ErrorLine("--points " + WriteCsv(dir) + " --anchor 0,0,1"),
              {"--anchor", "only with --center ray"});
+  expect_all(ErrorLine("--points " + WriteCsv(dir) + " --center ray --surface-order 5"),
+             {"--surface-order", "2, 3 or 4", "5"});
+  expect_all(ErrorLine("--points " + WriteCsv(dir) + " --surface-order 4"),
+             {"--surface-order", "only with --center ray"});
+  expect_all(ErrorLine("--points " + WriteCsv(dir) + " --center ray --ray-kernel -1"),
+             {"ray_kernel_m"});
 }
 
 // --center ray --anchor: the vertex on the anchor's viewing ray (the accurate profile's model).
@@ -228,6 +234,12 @@ TEST(CliFit, RayCenterPutsTheVertexOnTheAnchorsRay) {
   const Eigen::Vector3d c2(k["center"][0].get<double>(), k["center"][1].get<double>(),
                            k["center"][2].get<double>());
   EXPECT_LT(std::abs(t.ImplicitWorld(c2)), 1e-4);
+  // The accurate profile's fit: the quartic jet with its 3 cm kernel, also exact here, no LM.
+  const Json q = RunJson("--points " + WriteCsv(dir) + " --json --center ray --surface-order 4 "
+                         "--ray-kernel 0.03 --anchor " + Fixed(a.x()) + "," + Fixed(a.y()) + "," +
+                         Fixed(a.z()));
+  ExpectTruth(q, 1e-5);
+  EXPECT_EQ(q["iterations"], 0);
 }
 
 // The reader on its own: the same points from every format.

@@ -94,8 +94,9 @@ inline double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 // A rock-like benchmark neighbourhood: convex elliptic patch (kx = -4, ky = -2.5 1/m) 1.5 m in
-// front of the sensor, 50 points with Kinect noise.
-inline std::vector<Eigen::Vector3d> RockNeighbourhood(uint64_t seed, Patch* truth = nullptr) {
+// front of the sensor, 50 (or `count`) points with Kinect noise.
+inline std::vector<Eigen::Vector3d> RockNeighbourhood(uint64_t seed, Patch* truth = nullptr,
+                                                      int count = 50) {
   Rng rng(seed, 77);
   Patch p;
   p.surface = SurfaceType::kElliptic;
@@ -112,7 +113,7 @@ inline std::vector<Eigen::Vector3d> RockNeighbourhood(uint64_t seed, Patch* trut
   p.r = LogSO3(R);
   p.d = {0.09, 0.08};
   if (truth) *truth = p;
-  return AddKinectNoise(SamplePatch(p, 50, &rng), &rng);
+  return AddKinectNoise(SamplePatch(p, count, &rng), &rng);
 }
 
 }  // namespace trailpatch::test

@@ -18,28 +18,33 @@ constexpr SurfaceType kCurvedTypes[] = {SurfaceType::kElliptic, SurfaceType::kHy
 
 // Noise-free paraboloids, the anchor on the ray through the true vertex (at another depth): the
 // fit is the truth, the vertex exactly where that ray meets the surface, with and without the
-// Gaussian kernel.
+// Gaussian kernel, for the paraboloid's LM solve (surface order 2) and the jets (3, 4).
 TEST(RayFit, NoiseFreeWithTheAnchorOnTheVertexRayIsExact) {
   const uint64_t seed = test::BaseSeed();
   Rng rng(seed, 31);
-  for (double kernel : {0.0, 0.025}) {
+  for (int order : {2, 3, 4})
+  for (double kernel : {0.0, 0.03}) {
     FitOptions o = AccurateFitOptions();
     o.ray_kernel_m = kernel;
+    o.surface_order = order;
     for (SurfaceType type : kCurvedTypes)
       for (int trial = 0; trial < 100; ++trial) {
         const Patch truth = test::RandomPatch(type, &rng);
         const auto points = SamplePatch(truth, 50, &rng);
         const Eigen::Vector3d anchor = truth.c * (0.5 + rng.Uniform());  // Same ray, any depth.
         const PatchFit fit = FitPatch(points.data(), points.size(), o, nullptr, &anchor);
-        SCOPED_TRACE(::testing::Message() << "seed " << seed << " kernel " << kernel << " type "
-                                          << SurfaceTypeName(type) << " trial " << trial);
+        SCOPED_TRACE(::testing::Message() << "seed " << seed << " order " << order << " kernel "
+                                          << kernel << " type " << SurfaceTypeName(type)
+                                          << " trial " << trial);
         ASSERT_EQ(fit.status, FitStatus::kOk);
         EXPECT_EQ(fit.patch.surface, type);
         EXPECT_LT((fit.patch.c - truth.c).norm(), 1e-7);
         EXPECT_LT(test::AngleBetween(fit.patch.Normal(), truth.Normal()), 1e-6);
         EXPECT_NEAR(fit.patch.kmin(), truth.kmin(), 1e-5 * std::max(1.0, std::abs(truth.kmin())));
         EXPECT_NEAR(fit.patch.kmax(), truth.kmax(), 1e-5 * std::max(1.0, std::abs(truth.kmax())));
-        EXPECT_LT(fit.residual_rms_m, 1e-9);
+        // The cubic jet's second pass leaves O(tilt^2) of the quartic it lacks (a paraboloid
+        // tilted from the jet's frame is no cubic graph): at most ~0.1 um here.
+        EXPECT_LT(fit.residual_rms_m, order == 3 ? 1e-6 : 1e-9);
         EXPECT_FALSE(fit.center_on_centroid_line);
       }
   }
@@ -84,21 +89,80 @@ TEST(RayFit, TheVertexStaysOnTheAnchorsRayOnAOneSidedNeighbourhood) {
   EXPECT_GT((fl.patch.c - spot).norm(), 0.02) << "the centroid line leaves the spot";
 }
 
-// The covariance of a ray fit: the vertex varies only along the ray; rank 6 (5 when circular).
+// The covariance of a ray fit: the vertex varies only along the ray; rank 6 (5 when circular),
+// the jets' higher-order terms not counted. The jet's extra unknowns cost variance: its normal
+// variance is larger than the paraboloid's on the same points.
 TEST(RayFit, CovarianceMovesTheVertexAlongTheRayOnly) {
   Rng rng(test::BaseSeed(), 33);
-  FitOptions o = AccurateFitOptions();
-  o.compute_covariance = true;
   const Patch truth = test::RandomPatch(SurfaceType::kElliptic, &rng);
-  const auto points = test::AddKinectNoise(SamplePatch(truth, 50, &rng), &rng);
-  const PatchFit fit = FitPatch(points.data(), points.size(), o, nullptr, &truth.c);
-  ASSERT_TRUE(fit.has_covariance);
-  EXPECT_EQ(fit.covariance_rank, 6);
-  const Eigen::Matrix3d cc = fit.covariance.bottomRightCorner<3, 3>();
-  const Eigen::Vector3d u = truth.c.normalized();
-  const Eigen::Matrix3d across = (Eigen::Matrix3d::Identity() - u * u.transpose());
-  EXPECT_LT((across * cc * across).norm(), 1e-12 * std::max(1e-30, cc.norm()) + 1e-20);
-  EXPECT_GT(u.dot(cc * u), 0.0);
+  const auto points = test::AddKinectNoise(SamplePatch(truth, 100, &rng), &rng);
+  double normal_variance[5] = {0, 0, 0, 0, 0};
+  for (int order : {2, 3, 4}) {
+    SCOPED_TRACE(::testing::Message() << "order " << order);
+    FitOptions o = AccurateFitOptions();
+    o.compute_covariance = true;
+    o.surface_order = order;
+    const PatchFit fit = FitPatch(points.data(), points.size(), o, nullptr, &truth.c);
+    ASSERT_EQ(fit.status, FitStatus::kOk);
+    ASSERT_TRUE(fit.has_covariance);
+    EXPECT_EQ(fit.covariance_rank, 6);
+    const Eigen::Matrix3d cc = fit.covariance.bottomRightCorner<3, 3>();
+    const Eigen::Vector3d u = truth.c.normalized();
+    const Eigen::Matrix3d across = (Eigen::Matrix3d::Identity() - u * u.transpose());
+    EXPECT_LT((across * cc * across).norm(), 1e-12 * std::max(1e-30, cc.norm()) + 1e-20);
+    EXPECT_GT(u.dot(cc * u), 0.0);
+    normal_variance[order] = fit.NormalCovariance().trace();
+    EXPECT_GT(normal_variance[order], 0.0);
+  }
+  EXPECT_GT(normal_variance[3], normal_variance[2]);
+  EXPECT_GT(normal_variance[4], normal_variance[2]);
+}
+
+// Why the jets exist: a surface whose curvature changes across the patch, z = 1/2 (kx x^2 +
+// ky y^2) + cubic + quartic terms in its frame at the vertex (a stone's flank: the curvature
+// grows by several 1/m over 5 cm). Noise-free and seen from the side, with the anchor on the
+// vertex's ray: the quartic jet gives the vertex's normal and curvatures to within what its
+// second pass leaves (it is fitted in the first jet's frame, where the surface is quartic only
+// up to that frame's tilt: ~1e-5 rad, ~1e-4 1/m), while the paraboloid (order 2, same kernel)
+// is tilted by degrees and its curvature biased by the terms it lacks.
+TEST(RayFit, TheQuarticJetIsExactWhereTheCurvatureChangesAndTheParaboloidIsNot) {
+  Rng rng(test::BaseSeed(), 35);
+  const Eigen::Vector3d c(0.15, 0.25, 1.6);  // Vertex [m], camera frame.
+  const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.6, -1.0).normalized();  // Toward the sensor.
+  Eigen::Matrix3d R;
+  R.col(2) = n;
+  R.col(0) = (Eigen::Vector3d::UnitX() - n.x() * n).normalized();
+  R.col(1) = n.cross(R.col(0));
+  const double kx = -6.0, ky = -3.0;  // [1/m] At the vertex.
+  const double a3[4] = {-25.0, 10.0, -8.0, 15.0};            // x^3, x^2 y, x y^2, y^3 [1/m^2]
+  const double a4[5] = {60.0, -20.0, 40.0, 10.0, 30.0};      // x^4 ... y^4 [1/m^3]
+  auto height = [&](double x, double y) {
+    return 0.5 * (kx * x * x + ky * y * y) + a3[0] * x * x * x + a3[1] * x * x * y +
+           a3[2] * x * y * y + a3[3] * y * y * y + a4[0] * x * x * x * x +
+           a4[1] * x * x * x * y + a4[2] * x * x * y * y + a4[3] * x * y * y * y +
+           a4[4] * y * y * y * y;
+  };
+  std::vector<Eigen::Vector3d> pts;
+  while (pts.size() < 100) {
+    const double x = rng.Uniform(-0.08, 0.08), y = rng.Uniform(-0.08, 0.08);
+    if (x * x + y * y > 0.08 * 0.08) continue;
+    pts.push_back(c + R * Eigen::Vector3d(x, y, height(x, y)));
+  }
+  FitOptions jet = AccurateFitOptions();
+  ASSERT_EQ(jet.surface_order, 4);
+  const PatchFit fj = FitPatch(pts.data(), pts.size(), jet, nullptr, &c);
+  ASSERT_EQ(fj.status, FitStatus::kOk);
+  EXPECT_EQ(fj.iterations, 0) << "a jet, no LM";
+  EXPECT_LT((fj.patch.c - c).norm(), 1e-7);
+  EXPECT_LT(test::AngleBetween(fj.patch.Normal(), n), 2e-5);
+  EXPECT_NEAR(fj.patch.kmin(), kx, 1e-3);
+  EXPECT_NEAR(fj.patch.kmax(), ky, 1e-3);
+  FitOptions parab = jet;
+  parab.surface_order = 2;
+  const PatchFit fp = FitPatch(pts.data(), pts.size(), parab, nullptr, &c);
+  ASSERT_EQ(fp.status, FitStatus::kOk);
+  EXPECT_GT(test::AngleBetween(fp.patch.Normal(), n), 0.5 * M_PI / 180.0);
+  EXPECT_GT(std::abs(fp.patch.kmin() - kx) + std::abs(fp.patch.kmax() - ky), 0.5);
 }
 
 TEST(RayFit, ANonFiniteAnchorIsNonFiniteInputAndOtherModesIgnoreTheAnchor) {
@@ -117,6 +181,16 @@ TEST(RayFit, ANonFiniteAnchorIsNonFiniteInputAndOtherModesIgnoreTheAnchor) {
   std::string why;
   EXPECT_FALSE(neg.Check(&why));
   EXPECT_NE(why.find("ray_kernel_m"), std::string::npos) << why;
+  for (int order : {1, 5}) {
+    FitOptions bad = AccurateFitOptions();
+    bad.surface_order = order;
+    EXPECT_FALSE(bad.Check(&why));
+    EXPECT_NE(why.find("surface_order: expected 2, 3 or 4"), std::string::npos) << why;
+  }
+  FitOptions jet_off_ray;  // kAuto with a jet: the free vertex fits the paraboloid alone.
+  jet_off_ray.surface_order = 3;
+  EXPECT_FALSE(jet_off_ray.Check(&why));
+  EXPECT_NE(why.find("needs center ray"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -16,7 +16,8 @@ std::string ErrorOf(const std::function<void()>& fn) {
   return "";
 }
 
-// Stages I-III and the numbers of stage IV are the paper's in every profile.
+// Stages I-III and the numbers of stage IV are the paper's in every profile, but n_f: the
+// accurate profile's jet fit takes 100 points (AccurateNeighbourhoodOptions), the paper's 50.
 TEST(PipelineOptions, DefaultsAreThePapers) {
   const PipelineOptions o;
   EXPECT_TRUE(o.Check());
@@ -27,7 +28,8 @@ TEST(PipelineOptions, DefaultsAreThePapers) {
   EXPECT_EQ(o.saliency.don_max_deg, 15.0);
   EXPECT_EQ(o.saliency.dong_max_deg, 35.0);
   EXPECT_EQ(o.max_seeds, 100);
-  EXPECT_EQ(o.neighbourhood.max_points, 50);
+  EXPECT_EQ(o.neighbourhood.max_points, 100);
+  EXPECT_EQ(PipelineOptions::ForProfile("paper").neighbourhood.max_points, 50);
   EXPECT_EQ(o.neighbourhood.radius_m, 0.10);
   EXPECT_EQ(o.validation.min_curvature_per_m, -13.6);
   EXPECT_EQ(o.validation.max_curvature_per_m, 19.7);
@@ -40,7 +42,7 @@ TEST(PipelineOptions, JsonRoundTripAndPartialOverride) {
   PipelineOptions a;
   const Json overrides = ParseJson(
       R"({"max_seeds": 40, "fixation": {"l_f_m": 1.5}, "validation": {"check_coverage": false},
-          "fit": {"center": "free"}, "seed": 9})",
+          "fit": {"center": "free", "surface_order": 2}, "seed": 9})",
       "c.json");
   a.UpdateFromJson(JsonReader(overrides, "c.json"));
   EXPECT_EQ(a.max_seeds, 40);
@@ -49,6 +51,13 @@ TEST(PipelineOptions, JsonRoundTripAndPartialOverride) {
   EXPECT_FALSE(a.validation.check_coverage);
   EXPECT_EQ(a.fit.center, CenterMode::kFree);
   EXPECT_EQ(a.seed, 9u);
+  // The accurate profile's quartic jet needs the ray centre: another centre alone is an error
+  // that says what to change.
+  PipelineOptions c;
+  const Json free_only = ParseJson(R"({"fit": {"center": "free"}})", "c.json");
+  EXPECT_NE(ErrorOf([&] { c.UpdateFromJson(JsonReader(free_only, "c.json")); })
+                .find("surface_order: 4 needs center ray"),
+            std::string::npos);
   PipelineOptions b;
   const Json all = a.ToJson();
   b.UpdateFromJson(JsonReader(all, "resolved"));
@@ -78,11 +87,15 @@ TEST(PipelineOptions, ProfilesDifferInStageFourOnly) {
   EXPECT_EQ(acc.patch_smoothing_px, kAccurateSmoothingPx);
   EXPECT_EQ(acc.fit.center, CenterMode::kRay);
   EXPECT_GT(acc.fit.ray_kernel_m, 0.0);
+  EXPECT_EQ(acc.fit.surface_order, 4);
+  EXPECT_EQ(acc.neighbourhood.max_points, 100);
   EXPECT_EQ(paper.profile, "paper");
   EXPECT_EQ(paper.patch_cloud, PatchCloud::kFiltered);
   EXPECT_EQ(paper.patch_smoothing_px, 0);
   EXPECT_EQ(paper.fit.center, CenterMode::kAuto);
   EXPECT_EQ(paper.fit.ray_kernel_m, 0.0);
+  EXPECT_EQ(paper.fit.surface_order, 2);
+  EXPECT_EQ(paper.neighbourhood.max_points, 50);
   EXPECT_TRUE(paper.Check());
   // Everything else is the same.
   Json a = acc.ToJson(), p = paper.ToJson();
@@ -90,6 +103,8 @@ TEST(PipelineOptions, ProfilesDifferInStageFourOnly) {
     for (const char* k : {"profile", "patch_cloud", "patch_smoothing_px"}) j->erase(k);
     (*j)["fit"].erase("center");
     (*j)["fit"].erase("ray_kernel_m");
+    (*j)["fit"].erase("surface_order");
+    (*j)["neighbourhood"].erase("max_points");
   }
   EXPECT_EQ(DumpJson(a), DumpJson(p));
   EXPECT_NE(ErrorOf([] { PipelineOptions::ForProfile("fast"); }).find("profile"), std::string::npos);

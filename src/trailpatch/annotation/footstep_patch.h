@@ -34,7 +34,8 @@ struct FootstepPatchOptions {
   // [px] FindNeighbourhood's smoothing_px (saliency/neighbourhood.h): each step-11 point its 5x5
   // discontinuity-preserving mean depth; 0: none (the paper profile).
   int patch_smoothing_px = kAccurateSmoothingPx;
-  NeighbourhoodOptions neighbourhood;  // Step 11 (r = 0.10 m, n_f = 50).
+  // Step 11 (r = 0.10 m; n_f = 100, the paper profile: 50).
+  NeighbourhoodOptions neighbourhood = AccurateNeighbourhoodOptions();
   FitOptions fit = AccurateFitOptions();  // Step 12 (vertex on the footstep's ray).
   ValidationOptions validation;      // Steps 13-15.
   SaliencyOptions saliency;          // DoN / DoNG windows.

@@ -38,12 +38,23 @@ class SmallBuffer {
   T* data_;
 };
 
+// Higher-order terms of the local surface (FitOptions::surface_order): z = 1/2 (kx x^2 + ky y^2)
+// + sum_k a_k x^i_k y^j_k over the monomials below, cubic ones first, then quartic ones, each
+// degree in decreasing powers of x. Index k of x^i y^j (degree d = i + j): offset(d) + d - i.
+constexpr int kMaxHigherTerms = 9;
+constexpr int kHigherTerms[5] = {0, 0, 0, 4, 9};  // By surface order.
+constexpr int kMonomialX[kMaxHigherTerms] = {3, 2, 1, 0, 4, 3, 2, 1, 0};  // i_k
+constexpr int kMonomialY[kMaxHigherTerms] = {0, 1, 2, 3, 0, 1, 2, 3, 4};  // j_k
+using HigherTerms = Eigen::Matrix<double, kMaxHigherTerms, 1>;
+
 // The fit state in centred coordinates (c relative to the centroid m).
 struct State {
   Eigen::Vector2d k = Eigen::Vector2d::Zero();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  HigherTerms a = HigherTerms::Zero();  // Only the first kHigherTerms[order] are used.
 };
+
 
 // The centred neighbourhood and what steps 1-3 learnt about it.
 struct Neighbourhood {
@@ -66,13 +77,46 @@ struct PointTerms {
   double e;
 };
 
+// M higher-order terms (0: the paraboloid alone, 4: cubic, 9: cubic and quartic).
+template <int M = 0>
 inline PointTerms Terms(const State& s, const Eigen::Vector3d& p) {
   PointTerms t;
   t.q.noalias() = s.R.transpose() * (p - s.c);
   const double x = t.q.x(), y = t.q.y();
   t.e = 0.5 * (s.k.x() * x * x + s.k.y() * y * y) - t.q.z();
   t.g = {s.k.x() * x, s.k.y() * y, -1.0};
+  if constexpr (M >= 4) {
+    const double xx = x * x, xy = x * y, yy = y * y;
+    const double* a = s.a.data();
+    t.e += (a[0] * x + a[1] * y) * xx + (a[2] * x + a[3] * y) * yy;
+    t.g.x() += 3.0 * a[0] * xx + 2.0 * a[1] * xy + a[2] * yy;
+    t.g.y() += a[1] * xx + 2.0 * a[2] * xy + 3.0 * a[3] * yy;
+    if constexpr (M >= 9) {
+      t.e += (a[4] * xx + a[5] * xy + a[6] * yy) * xx + (a[7] * xy + a[8] * yy) * yy;
+      t.g.x() += (4.0 * a[4] * xx + 3.0 * a[5] * xy + 2.0 * a[6] * yy) * x + a[7] * yy * y;
+      t.g.y() += a[5] * xx * x + (2.0 * a[6] * xx + 3.0 * a[7] * xy + 4.0 * a[8] * yy) * y;
+    }
+  }
   return t;
+}
+
+// The first M monomials x^i_k y^j_k at the local point q (d e / d a_k).
+template <int M>
+inline void Monomials(const Eigen::Vector3d& q, double* m) {
+  const double x = q.x(), y = q.y(), xx = x * x, xy = x * y, yy = y * y;
+  if constexpr (M >= 4) {
+    m[0] = xx * x;
+    m[1] = xx * y;
+    m[2] = x * yy;
+    m[3] = yy * y;
+  }
+  if constexpr (M >= 9) {
+    m[4] = xx * xx;
+    m[5] = xx * xy;
+    m[6] = xx * yy;
+    m[7] = xy * yy;
+    m[8] = yy * yy;
+  }
 }
 
 // All 8 parameters: (dk, dw, dc). The frame does not turn about the vertex but about pivots that
@@ -89,6 +133,8 @@ inline PointTerms Terms(const State& s, const Eigen::Vector3d& p) {
 // along a straight axis (a cylinder's, a plane's) it is a pure gauge freedom.
 struct FreeModel {
   static constexpr int N = 8;
+  static constexpr int M = 0;  // No higher-order terms.
+  static constexpr bool kFreeVertex = true;
   using Vec = Eigen::Matrix<double, N, 1>;
   Eigen::Vector3d line = Eigen::Vector3d::Zero();  // Unused.
   double rho = 1.0;  // [m] Clamp scale of the pivots.
@@ -151,9 +197,14 @@ struct FreeModel {
   }
 };
 
-// SPL's centre constraint: c = t * line (line = n0 through the centroid): (dk, dw, dt).
-struct LineModel {
-  static constexpr int N = 6;
+// SPL's centre constraint: c = t * line (line = n0 through the centroid, or kRay's ray):
+// (dk, dw, dt), then the M higher-order coefficients da (FitOptions::surface_order), which enter
+// linearly.
+template <int kM>
+struct LineModelT {
+  static constexpr int M = kM;
+  static constexpr int N = 6 + M;
+  static constexpr bool kFreeVertex = false;
   using Vec = Eigen::Matrix<double, N, 1>;
   Eigen::Vector3d line;
   bool spin = true;  // Turning about z (off only for the covariance of circular / plane patches).
@@ -162,7 +213,9 @@ struct LineModel {
   };
   static Vec Scales(double rho) {
     Vec s;
-    s << rho, rho, 1, 1, 1, 1 / rho;
+    s.template head<6>() << rho, rho, 1, 1, 1, 1 / rho;
+    // Columns x^i y^j ~ rho^d scaled to ~rho like the others.
+    for (int k = 0; k < M; ++k) s[6 + k] = k < 4 ? rho * rho : rho * rho * rho;
     return s;
   }
   Lin Linearize(const State& s) const { return {s.R.transpose() * line}; }
@@ -170,19 +223,30 @@ struct LineModel {
     Vec j;
     j[0] = 0.5 * t.q.x() * t.q.x();
     j[1] = 0.5 * t.q.y() * t.q.y();
-    j.segment<3>(2) = t.g.cross(t.q);
+    j.template segment<3>(2) = t.g.cross(t.q);
     if (!spin) j[4] = 0.0;
     j[5] = -t.g.dot(lin.line_local);
+    if constexpr (M > 0) Monomials<M>(t.q, j.data() + 6);
     return j;
   }
   State Update(const State& s, const Vec& d) const {
-    State out;
-    out.k = s.k + d.head<2>();
+    State out = s;
+    out.k = s.k + d.template head<2>();
     out.c = s.c + d[5] * line;
-    out.R = s.R * ExpSO3(d.segment<3>(2));
+    out.R = s.R * ExpSO3(d.template segment<3>(2));
+    if constexpr (M > 0) out.a.template head<M>() += d.template tail<M>();
     return out;
   }
 };
+using LineModel = LineModelT<0>;
+
+// Calls f(model) with the line model of the given surface order (2, 3 or 4) on `line`.
+template <typename F>
+auto WithLineModel(int surface_order, const Eigen::Vector3d& line, F&& f) {
+  if (surface_order >= 4) return f(LineModelT<9>{line});
+  if (surface_order == 3) return f(LineModelT<4>{line});
+  return f(LineModelT<0>{line});
+}
 
 template <typename Model>
 struct Normal {
@@ -216,7 +280,7 @@ Normal<Model> Evaluate(const Model& model, const State& s, const Neighbourhood& 
   ne.b.setZero();
   const typename Model::Lin lin = model.Linearize(s);
   for (size_t i = 0; i < nb.n; ++i) {
-    const PointTerms t = Terms(s, nb.q[i]);
+    const PointTerms t = Terms<Model::M>(s, nb.q[i]);
     const typename Model::Vec j = model.Row(lin, t);
     const double wi = w ? w[i] : 1.0;
     AddOuterUpper<Model::N>(&ne.A, j, wi);
@@ -227,10 +291,11 @@ Normal<Model> Evaluate(const Model& model, const State& s, const Neighbourhood& 
   return ne;
 }
 
+template <int M = 0>
 double CostOnly(const State& s, const Neighbourhood& nb, const double* w) {
   double cost = 0.0;
   for (size_t i = 0; i < nb.n; ++i) {
-    const PointTerms t = Terms(s, nb.q[i]);
+    const PointTerms t = Terms<M>(s, nb.q[i]);
     cost += (w ? w[i] : 1.0) * t.e * t.e;
   }
   return cost;
@@ -334,7 +399,7 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
     // Either way the accepted state, its normal equations and its cost are the same bits.
     // A trial is accepted when the model predicts a decrease and the cost does decrease.
     const auto lowers = [&](double cost) { return std::isfinite(cost) && ne.cost - cost > 0.0; };
-    bool accepted = predicted > 0.0 && (!cost_first || lowers(CostOnly(trial, nb, w)));
+    bool accepted = predicted > 0.0 && (!cost_first || lowers(CostOnly<Model::M>(trial, nb, w)));
     Normal<Model> trial_ne;
     if (accepted) {
       trial_ne = Evaluate(model, trial, nb, w);
@@ -372,10 +437,11 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
 
 // --- Weights (IROS 2011) ----------------------------------------------------------------------
 
+template <int M>
 void ComputeVariances(const State& s, const Neighbourhood& nb, const Eigen::Matrix3d* cov,
                       double* variance) {
   for (size_t i = 0; i < nb.n; ++i) {
-    const PointTerms t = Terms(s, nb.q[i]);
+    const PointTerms t = Terms<M>(s, nb.q[i]);
     const Eigen::Vector3d gw = s.R * t.g;  // de/dp in the world frame.
     variance[i] = std::max(gw.dot(cov[i] * gw), 1e-30);
   }
@@ -393,7 +459,7 @@ LmResult Solve(const Model& model, const Neighbourhood& nb, const Eigen::Matrix3
     return SolveLm(model, nb, kernel, options, max_iterations, lambda0, state, target_cost);
   LmResult total;
   for (int round = 0; round < 2; ++round) {
-    ComputeVariances(*state, nb, cov, weights);
+    ComputeVariances<Model::M>(*state, nb, cov, weights);
     for (size_t i = 0; i < nb.n; ++i) weights[i] = (kernel ? kernel[i] : 1.0) / weights[i];
     const LmResult r = SolveLm(model, nb, weights, options, max_iterations, lambda0, state);
     total.iterations += r.iterations;
@@ -419,6 +485,35 @@ FitStatus DepthJump(const Neighbourhood& nb, const FitOptions& options) {
   for (size_t j = side - 1; j + side < nb.n; ++j)
     if (s[j + 1] - s[j] >= limit) return FitStatus::kDepthJump;
   return FitStatus::kOk;
+}
+
+// The osculating paraboloid of a graph z = g(x, y) in the frame R0 (Step 4): k and R from the
+// slopes (d, e) = grad g and the Hessian [a b; b c] of g at the point (shape operator I^-1 II).
+void Osculate(const Eigen::Matrix3d& R0, double d, double e, double a, double b, double c,
+              State* guess) {
+  const double W = std::sqrt(1.0 + d * d + e * e);
+  const Eigen::Vector3d normal = Eigen::Vector3d(-d, -e, 1.0) / W;
+  const double l11 = std::sqrt(1.0 + d * d);
+  const double l21 = d * e / l11;
+  const double l22 = std::sqrt(std::max(1e-300, 1.0 + e * e - l21 * l21));
+  Eigen::Matrix2d L;
+  L << l11, 0.0, l21, l22;
+  Eigen::Matrix2d II;
+  II << a, b, b, c;
+  II /= W;
+  const Eigen::Matrix2d Linv = L.inverse();
+  const Eigen::Matrix2d S = Linv * II * Linv.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es2;
+  es2.computeDirect(0.5 * (S + S.transpose()));
+  const Eigen::Vector2d v1 = Linv.transpose() * es2.eigenvectors().col(0);
+  Eigen::Vector3d t1(v1.x(), v1.y(), d * v1.x() + e * v1.y());
+  t1 = (t1 - t1.dot(normal) * normal).normalized();
+  Eigen::Matrix3d Rl;
+  Rl.col(0) = t1;
+  Rl.col(1) = normal.cross(t1);
+  Rl.col(2) = normal;
+  guess->k = es2.eigenvalues();
+  guess->R = R0 * Rl;
 }
 
 // Steps 2-4 on centred points: PCA frame, rho, and the osculating initial guess: over the
@@ -512,34 +607,135 @@ FitStatus Prepare(Neighbourhood* nb, const FitOptions& options, State* guess,
     e += b * x + c * y;
   }
 
-  // Osculating paraboloid at `at`: shape operator I^-1 II (Step 4).
-  const double W = std::sqrt(1.0 + d * d + e * e);
-  const Eigen::Vector3d normal = Eigen::Vector3d(-d, -e, 1.0) / W;
-  const double l11 = std::sqrt(1.0 + d * d);
-  const double l21 = d * e / l11;
-  const double l22 = std::sqrt(std::max(1e-300, 1.0 + e * e - l21 * l21));
-  Eigen::Matrix2d L;
-  L << l11, 0.0, l21, l22;
-  Eigen::Matrix2d II;
-  II << a, b, b, c;
-  II /= W;
-  const Eigen::Matrix2d Linv = L.inverse();
-  const Eigen::Matrix2d S = Linv * II * Linv.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es2;
-  es2.computeDirect(0.5 * (S + S.transpose()));
-  const Eigen::Vector2d v1 = Linv.transpose() * es2.eigenvectors().col(0);
-  Eigen::Vector3d t1(v1.x(), v1.y(), d * v1.x() + e * v1.y());
-  t1 = (t1 - t1.dot(normal) * normal).normalized();
-  Eigen::Matrix3d Rl;
-  Rl.col(0) = t1;
-  Rl.col(1) = normal.cross(t1);
-  Rl.col(2) = normal;
-  guess->k = es2.eigenvalues();
-  guess->R = nb->R0 * Rl;
+  Osculate(nb->R0, d, e, a, b, c, guess);
   // Without a ray (0, 0, f) of the PCA frame: on the centroid line.
   guess->c = ray ? Eigen::Vector3d(nb->R0 * at) : Eigen::Vector3d(f * n0);
   if (!guess->k.allFinite() || !guess->R.allFinite()) return FitStatus::kDegenerate;
   return FitStatus::kOk;
+}
+
+// The higher-order terms that best fit the points' residuals from the paraboloid of `s` (a
+// weighted linear least-squares fit in its local frame): the line model then starts with terms
+// that belong to its frame.
+template <int M>
+void SeedHigherTerms(const Neighbourhood& nb, const double* w, State* s) {
+  if constexpr (M > 0) {
+    Eigen::Matrix<double, M, M> A = Eigen::Matrix<double, M, M>::Zero();
+    Eigen::Matrix<double, M, 1> b = Eigen::Matrix<double, M, 1>::Zero();
+    s->a.setZero();
+    for (size_t i = 0; i < nb.n; ++i) {
+      const PointTerms t = Terms<0>(*s, nb.q[i]);
+      Eigen::Matrix<double, M, 1> m;
+      Monomials<M>(t.q, m.data());
+      const double wi = w ? w[i] : 1.0;
+      AddOuterUpper<M>(&A, m, wi);
+      b.noalias() -= (wi * t.e) * m;
+    }
+    Symmetrize<M>(&A);
+    const Eigen::LDLT<Eigen::Matrix<double, M, M>> ldlt(A);
+    const Eigen::Matrix<double, M, 1> a = ldlt.solve(b);
+    if (ldlt.info() == Eigen::Success && a.allFinite()) s->a.template head<M>() = a;
+  }
+}
+
+// Step 5 of kRay without Levenberg-Marquardt (surface_order 3, 4), and the start of the
+// paraboloid's solve (2): the jet of the surface, a graph z = g(x, y) in `frame` about `origin`
+// (centred coordinates) fitted to the points by weighted linear least squares (g the quadric plus
+// the higher-order terms of surface_order; coordinates scaled by 1/rho; Cazals & Pouget 2005,
+// "Estimating differential quantities using polynomial fitting of osculating jets"), and its
+// osculating paraboloid where the ray meets it (Newton from the crossing of `guess`). The
+// state's higher-order terms are zero (SeedHigherTerms gives them in the patch's frame). Keeps
+// `guess` (false) when the fit or the crossing is not determined. A graph in a frame tilted by
+// t from the surface's tangent plane is not a polynomial (a tilted paraboloid's series does not
+// end), so the jet is off by O(t) of the truncated terms: FitCentred fits it twice, in the PCA
+// frame, then in the first jet's tangent frame at its vertex (exact for a paraboloid to O(t^2)).
+bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
+              const Eigen::Vector3d& ray, const Eigen::Matrix3d& frame,
+              const Eigen::Vector3d& origin, State* guess) {
+  constexpr int kMaxP = 6 + kMaxHigherTerms;
+  // Terms: 1/2 x^2, x y, 1/2 y^2, x, y, 1, then the monomials of State::a.
+  constexpr int kEx[kMaxP] = {2, 1, 0, 1, 0, 0, 3, 2, 1, 0, 4, 3, 2, 1, 0};
+  constexpr int kEy[kMaxP] = {0, 1, 2, 0, 1, 0, 0, 1, 2, 3, 0, 1, 2, 3, 4};
+  constexpr double kF[kMaxP] = {0.5, 1, 0.5, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+  using Basis = Eigen::Matrix<double, kMaxP, 1>;
+  const int P_max = 6 + kHigherTerms[std::clamp(surface_order, 2, 4)];  // Terms used.
+  const double rho = nb.rho;
+  Eigen::Matrix<double, kMaxP, kMaxP> A = Eigen::Matrix<double, kMaxP, kMaxP>::Zero();
+  Basis v = Basis::Zero();
+  for (size_t i = 0; i < nb.n; ++i) {
+    const Eigen::Vector3d p = frame.transpose() * (nb.q[i] - origin) / rho;
+    const double x = p.x(), y = p.y(), xx = x * x, xy = x * y, yy = y * y;
+    Basis phi;
+    phi.head<6>() << 0.5 * xx, xy, 0.5 * yy, x, y, 1.0;
+    phi.tail<kMaxHigherTerms>() << xx * x, xx * y, x * yy, yy * y, xx * xx, xx * xy, xx * yy,
+        xy * yy, yy * yy;
+    const double wi = w ? w[i] : 1.0;
+    AddOuterUpper<kMaxP>(&A, phi, wi);
+    v.noalias() += (wi * p.z()) * phi;
+  }
+  Symmetrize<kMaxP>(&A);
+  // The least-squares jet of its P terms (false: not determined).
+  Basis sol = Basis::Zero();
+  auto solve = [&](auto size) {
+    constexpr int S = decltype(size)::value;
+    const Eigen::LDLT<Eigen::Matrix<double, S, S>> ldlt(A.template topLeftCorner<S, S>());
+    const Eigen::Matrix<double, S, 1> piv = ldlt.vectorD().cwiseAbs();
+    if (ldlt.info() != Eigen::Success || !(piv.minCoeff() > 1e-12 * piv.maxCoeff())) return false;
+    sol.template head<S>() = ldlt.solve(v.template head<S>());
+    return sol.allFinite();
+  };
+  const int P = P_max;
+  const bool solved = P == kMaxP ? solve(std::integral_constant<int, kMaxP>())
+                      : P == 10  ? solve(std::integral_constant<int, 10>())
+                                 : solve(std::integral_constant<int, 6>());
+  if (!solved) return false;
+  auto ipow = [](double b, int e) {
+    double r = 1.0;
+    for (int i = 0; i < e; ++i) r *= b;
+    return r;
+  };
+  // g and its first and second derivatives at (x, y), scaled coordinates.
+  struct Jet {
+    double g = 0, gx = 0, gy = 0, gxx = 0, gxy = 0, gyy = 0;
+  };
+  auto eval = [&](double x, double y) {
+    Jet j;
+    for (int t = 0; t < P; ++t) {
+      const int ex = kEx[t], ey = kEy[t];
+      const double c = kF[t] * sol[t];
+      j.g += c * ipow(x, ex) * ipow(y, ey);
+      if (ex > 0) j.gx += c * ex * ipow(x, ex - 1) * ipow(y, ey);
+      if (ey > 0) j.gy += c * ey * ipow(x, ex) * ipow(y, ey - 1);
+      if (ex > 1) j.gxx += c * ex * (ex - 1) * ipow(x, ex - 2) * ipow(y, ey);
+      if (ex > 0 && ey > 0) j.gxy += c * ex * ey * ipow(x, ex - 1) * ipow(y, ey - 1);
+      if (ey > 1) j.gyy += c * ey * (ey - 1) * ipow(x, ex) * ipow(y, ey - 2);
+    }
+    return j;
+  };
+  const Eigen::Vector3d o = frame.transpose() * (nb.viewpoint_c - origin) / rho;
+  const Eigen::Vector3d u = frame.transpose() * ray;
+  const double s0 = (frame.transpose() * (guess->c - origin) / rho - o).dot(u);
+  double s = s0;
+  bool hit = false;
+  for (int it = 0; it < 8 && !hit; ++it) {
+    const Eigen::Vector3d at = o + s * u;
+    const Jet j = eval(at.x(), at.y());
+    const double f = j.g - at.z(), df = j.gx * u.x() + j.gy * u.y() - u.z();
+    if (!(std::abs(df) > 1e-12)) return false;
+    const double ds = -f / df;
+    s += ds;
+    hit = std::abs(ds) <= 1e-12 * std::max(1.0, std::abs(s));
+  }
+  // Not converged, or a crossing off the data (farther than their own extent from the start).
+  if (!hit || !(std::abs(s - s0) <= 3.0) || !std::isfinite(s)) return false;
+  const Eigen::Vector3d at = o + s * u;
+  const Jet j = eval(at.x(), at.y());
+  State jet;
+  Osculate(frame, j.gx, j.gy, j.gxx / rho, j.gxy / rho, j.gyy / rho, &jet);
+  jet.c = origin + frame * (rho * at);
+  if (!jet.k.allFinite() || !jet.R.allFinite() || !jet.c.allFinite()) return false;
+  *guess = jet;
+  return true;
 }
 
 // --- Step 6 ---------------------------------------------------------------------------------
@@ -677,7 +873,7 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
   MatN3 Gc = MatN3::Zero();
   const typename Model::Lin lin = model.Linearize(s);
   for (size_t i = 0; i < n; ++i) {
-    const PointTerms t = Terms(s, nb.q[i]);
+    const PointTerms t = Terms<Model::M>(s, nb.q[i]);
     const Eigen::Vector3d gw = s.R * t.g;
     w[i] = (weighted ? 1.0 / std::max(gw.dot(cov[i] * gw), 1e-30) : 1.0) * (kernel ? kernel[i] : 1.0);
     const Vec j = inv_scale.cwiseProduct(model.Row(lin, t));
@@ -691,7 +887,7 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
   const Eigen::Matrix3d Jrinv = RightJacobianInverseSO3(r);
   Eigen::Matrix<double, 8, 8> C = Eigen::Matrix<double, 8, 8>::Zero();
   for (size_t i = 0; i < n; ++i) {
-    const PointTerms t = Terms(s, nb.q[i]);
+    const PointTerms t = Terms<Model::M>(s, nb.q[i]);
     const Eigen::Vector3d gw = s.R * t.g;
     const Vec j = inv_scale.cwiseProduct(model.Row(lin, t));
     MatN3 rhs = (w[i] * j) * gw.transpose();
@@ -713,18 +909,20 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
     Eigen::Matrix<double, 8, 3> M;
     M.template topRows<2>() = dtheta.template topRows<2>();
     M.template middleRows<3>(2) = Jrinv * dtheta.template middleRows<3>(2);
-    if constexpr (N == 8) {
+    if constexpr (Model::kFreeVertex) {
       // c' = c + R (dc + sum_a (O_a x e_a) dw_a) to first order (turns about the pivots).
       M.template bottomRows<3>() =
           s.R * (dtheta.template bottomRows<3>() +
                  model.CenterByTurn(s) * dtheta.template middleRows<3>(2));
     } else {
-      M.template bottomRows<3>() = model.line * dtheta.template bottomRows<1>() + dline;
+      // (The higher-order coefficients, rows 6.., are nuisance parameters: left out.)
+      M.template bottomRows<3>() = model.line * dtheta.template middleRows<1>(5) + dline;
     }
     C.noalias() += M * cov[i] * M.transpose();
   }
   fit->covariance = 0.5 * (C + C.transpose());
-  fit->covariance_rank = rank;
+  // Of the patch's parameters: the higher-order terms are nuisance unknowns.
+  fit->covariance_rank = std::max(0, rank - Model::M);
   fit->has_covariance = fit->covariance.allFinite();
   if (!fit->has_covariance) {
     fit->covariance.setZero();
@@ -773,22 +971,42 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
   // kRay's kernel: w_i = exp(-|p_i - a|^2 / (2 s^2)) about the guess's vertex a (on the ray).
   const bool use_kernel = on_ray && options.ray_kernel_m > 0.0 && !guess_only;
   SmallBuffer<double> kernel(use_kernel ? n : 0);
-  if (use_kernel) {
+  auto centre_kernel = [&](const Eigen::Vector3d& a) {
     const double inv = 1.0 / (2.0 * options.ray_kernel_m * options.ray_kernel_m);
-    for (size_t i = 0; i < n; ++i) kernel[i] = std::exp(-(q[i] - guess.c).squaredNorm() * inv);
-  }
+    for (size_t i = 0; i < n; ++i) kernel[i] = std::exp(-(q[i] - a).squaredNorm() * inv);
+  };
+  if (use_kernel) centre_kernel(guess.c);
   const double* kernel_ptr = use_kernel ? kernel.data() : nullptr;
+
+  // kRay: the jet where the ray meets the surface (JetAtRay, weighted by the kernel about the
+  // step-4 guess's vertex). surface_order 3, 4: that is step 5's solution. 2 with a kernel: the
+  // start of the paraboloid's solve, whose kernel is then centred on the jet's vertex. Where the
+  // jet is not determined, the paraboloid's solve from the step-4 guess.
+  bool jet_solution = false;
+  if (on_ray && !guess_only && (use_kernel || options.surface_order > 2)) {
+    const State step4 = guess;
+    if (JetAtRay(nb, kernel_ptr, options.surface_order, ray, step4.R, step4.c, &guess)) {
+      if (use_kernel) centre_kernel(guess.c);
+      if (options.surface_order > 2) {
+        // Again in the first jet's tangent frame at its vertex (JetAtRay: the tilt's error).
+        const State first = guess;
+        jet_solution = JetAtRay(nb, kernel_ptr, options.surface_order, ray, first.R, first.c,
+                                &guess);
+        if (!jet_solution) guess = first;  // Then the paraboloid's solve from the first jet.
+      }
+    }
+  }
 
   // Step 5: the centroid-line model first (well conditioned), then, unless kCentroidLine, the
   // free vertex where the data ask for it.
   State s = guess;
   bool converged = true, on_line = true;
-  const LineModel line_model{on_ray ? ray : Eigen::Vector3d(nb.R0.col(2))};
+  const Eigen::Vector3d line_direction = on_ray ? ray : Eigen::Vector3d(nb.R0.col(2));
   FreeModel free_model;
   free_model.rho = nb.rho;
-  if (!guess_only) {
-    const LmResult line = Solve(line_model, nb, cov, options, options.max_iterations, 1e-4,
-                                weights.data(), &s, -1.0, kernel_ptr);
+  if (!guess_only && !jet_solution) {
+    const LmResult line = Solve(LineModel{line_direction}, nb, cov, options,
+                                options.max_iterations, 1e-4, weights.data(), &s, -1.0, kernel_ptr);
     fit.iterations += line.iterations;
     converged = line.converged;
     if (options.center != CenterMode::kCentroidLine && !on_ray && nb.n > 8) {
@@ -891,10 +1109,16 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
     // left out, showing as covariance_rank 5 (line) / 7 (free).
     const bool spin = type != SurfaceType::kCircular && type != SurfaceType::kPlane;
     if (on_line) {
-      LineModel line = line_model;
-      line.spin = spin;
-      // The centroid line moves with the points; the ray of a pixel does not.
-      Covariance(line, !on_ray, s, nb, cov, options.weighted, patch.r, kernel_ptr, &fit);
+      // The centroid line moves with the points; the ray of a pixel does not. A jet's covariance:
+      // the same first-order propagation through the line model with the higher-order terms as
+      // nuisance unknowns (SeedHigherTerms: their values in the patch's frame).
+      const int order = jet_solution ? options.surface_order : 2;
+      if (order >= 4) SeedHigherTerms<9>(nb, kernel_ptr, &s);
+      if (order == 3) SeedHigherTerms<4>(nb, kernel_ptr, &s);
+      WithLineModel(order, line_direction, [&](auto line) {
+        line.spin = spin;
+        Covariance(line, !on_ray, s, nb, cov, options.weighted, patch.r, kernel_ptr, &fit);
+      });
     } else {
       FreeModel all;  // Every other direction, gauge ones included (they show as rank < 8).
       all.rho = nb.rho;
@@ -1017,6 +1241,12 @@ bool FitOptions::Check(std::string* why) const {
     return Fail(why, "gradient_tolerance: expected a finite value >= 0");
   if (!(std::isfinite(ray_kernel_m) && ray_kernel_m >= 0.0))
     return Fail(why, "ray_kernel_m: expected a finite value >= 0");
+  if (surface_order < 2 || surface_order > 4)
+    return Fail(why, "surface_order: expected 2, 3 or 4");
+  if (surface_order > 2 && center != CenterMode::kRay)
+    return Fail(why, "surface_order: " + std::to_string(surface_order) +
+                         " needs center ray (the other centres fit the paraboloid alone: "
+                         "surface_order 2)");
   if (!noise.Check(why)) return false;
   if (!(std::isfinite(min_extent_m) && min_extent_m >= 0.0))
     return Fail(why, "min_extent_m: expected a finite value >= 0");
@@ -1037,7 +1267,8 @@ bool FitOptions::Check(std::string* why) const {
 FitOptions AccurateFitOptions() {
   FitOptions f;
   f.center = CenterMode::kRay;
-  f.ray_kernel_m = 0.02;
+  f.ray_kernel_m = 0.03;
+  f.surface_order = 4;
   return f;
 }
 

@@ -90,6 +90,17 @@
 //                      of the step-4 quadric where the ray first meets it (the ray's point
 //                      closest to the centroid when it misses). Covariance: as the centroid line,
 //                      but the ray does not move with the points.
+//                      With ray_kernel_m > 0 the points are weighed by a Gaussian kernel about
+//                      that vertex guess, and the jet of the surface (a graph z = g(x, y) of
+//                      degree surface_order in the PCA frame, a weighted linear least-squares
+//                      fit; Cazals & Pouget 2005) is met by the ray (Newton): its osculating
+//                      paraboloid there is the LM's start (surface_order 2; the kernel is then
+//                      centred on it) or, for surface_order 3 and 4, the first of two jets: the
+//                      second is fitted in the first one's tangent frame about its vertex (a graph
+//                      in a tilted frame is no polynomial, so the first is off by O(tilt); the
+//                      second is exact for noise-free paraboloids) and is the solution, without
+//                      LM (iterations 0). Where a jet is not determined (too few or collinear
+//                      points for its terms), the paraboloid's LM solve as for surface_order 2.
 //     The free model does not move the vertex along an axis with |k| < tol (a cylinder's axis, a
 //     plane: pure gauge freedoms) nor turn about z when |kx - ky| < tol (a circular patch).
 //  6. Canonical frame: normal toward the viewpoint (else R <- R diag(1,-1,-1), k <- -k); type by
@@ -171,6 +182,16 @@ struct FitOptions {
   // guess on the ray (a kernel-weighted local fit, so the patch describes the surface at the
   // contact point rather than an average over its whole foot-sized disc); 0: unweighted.
   double ray_kernel_m = 0.0;
+  // [2, 3, 4] kRay: order of the local surface polynomial (the jet) step 5 fits. 2: the
+  // paraboloid, solved by LM as above (the paper's model). 3 and 4: a cubic / quartic jet
+  // (step 5, kRay below), whose extra terms follow a curvature that changes across the
+  // foot-sized disc (a stone's flank, a ridge's shoulder, the rim of a hollow). They have no
+  // slope and no curvature at the vertex, so the patch is still a paraboloid, the surface's
+  // second-order Taylor model there, without the bias such a change puts into a paraboloid fit;
+  // the price is variance (more unknowns from the same points). The patch's residual (step 8),
+  // bounds and coverage are the paraboloid's; its covariance (step 10) counts the extra terms as
+  // nuisance unknowns.
+  int surface_order = 2;
   int max_iterations = 50;               // Per LM solve (centroid-line model).
   int max_free_iterations = 30;          // Free refinement solve.
   // Stopping rules (step 5 above says how each is measured). Kinect depth is quantised (1 mm

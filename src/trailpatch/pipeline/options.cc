@@ -38,6 +38,7 @@ PipelineOptions PipelineOptions::ForProfile(const std::string& name) {
     o.profile = "paper";
     o.patch_cloud = PatchCloud::kFiltered;
     o.patch_smoothing_px = 0;
+    o.neighbourhood = NeighbourhoodOptions();  // n_f = 50.
     o.fit = FitOptions();  // Centre kAuto: the centroid line, freed where significantly better.
   }
   return o;
@@ -97,6 +98,7 @@ Json PipelineOptions::ToJson() const {
         {"center", CenterModeName(f.center)},
         {"max_center_offset_ratio", f.max_center_offset_ratio},
         {"ray_kernel_m", f.ray_kernel_m},
+        {"surface_order", f.surface_order},
         {"max_iterations", f.max_iterations},
         {"step_tolerance", f.step_tolerance},
         {"cost_tolerance", f.cost_tolerance},
@@ -177,7 +179,8 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
   if (j.Has("fit")) {
     const JsonReader f = j["fit"];
     f.RejectUnknownKeys({"curvature_tolerance_per_m", "boundary_probability", "center",
-                         "max_center_offset_ratio", "ray_kernel_m", "max_iterations",
+                         "max_center_offset_ratio", "ray_kernel_m", "surface_order",
+                         "max_iterations",
                          "step_tolerance",
                          "cost_tolerance", "gradient_tolerance", "weighted", "compute_covariance",
                          "depth_jump_min_gap_m", "depth_jump_gap_fraction",
@@ -189,6 +192,7 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
       f["center"].Fail("expected auto, free, centroid_line or ray");
     Get(f, "max_center_offset_ratio", &o.max_center_offset_ratio);
     Get(f, "ray_kernel_m", &o.ray_kernel_m);
+    Get(f, "surface_order", &o.surface_order);
     Get(f, "max_iterations", &o.max_iterations);
     Get(f, "step_tolerance", &o.step_tolerance);
     Get(f, "cost_tolerance", &o.cost_tolerance);

@@ -6,11 +6,13 @@
 //   accurate (the default)  the paper's stages I-III and parameters, but stage IV fits the patch
 //                           to the unfiltered depth (the bilateral filter's 15 px flatten convex
 //                           tops and bend normals near them; it stays where it belongs, in the
-//                           stage III normals), each point its 5x5 discontinuity-preserving mean
-//                           (patch_smoothing_px 2), with the vertex on the seed's (the
-//                           footstep's) viewing ray and a 2 cm Gaussian kernel about it
-//                           (CenterMode::kRay, fit.ray_kernel_m), so a patch describes the
-//                           ground where the foot is;
+//                           stage III normals), 100 points (n_f, AccurateNeighbourhoodOptions),
+//                           each its 5x5 discontinuity-preserving mean (patch_smoothing_px 2),
+//                           with the vertex on the seed's (the footstep's) viewing ray
+//                           (CenterMode::kRay) and the quartic jet of the surface there under a
+//                           3 cm Gaussian kernel (fit.surface_order 4, fit.ray_kernel_m), so a
+//                           patch describes the ground where the foot is, also where its
+//                           curvature changes across the foot;
 //   paper                   exactly the paper's method as this project built it first: stage IV
 //                           on the filtered cloud C, the vertex on the centroid's normal line
 //                           (refined to a free vertex only where significantly better:
@@ -35,7 +37,8 @@ struct PipelineOptions {
   PreprocessOptions preprocess;         // Stage I: steps 3-4.
   SaliencyOptions saliency;             // Stages II-III: steps 5-9 (phi_d = 15, phi_g = 35 deg).
   int max_seeds = 100;                  // n_s, step 10.
-  NeighbourhoodOptions neighbourhood;   // Step 11 (r = 0.10 m, n_f = 50).
+  // Step 11 (r = 0.10 m; n_f = 100, the paper profile: 50).
+  NeighbourhoodOptions neighbourhood = AccurateNeighbourhoodOptions();
   PatchCloud patch_cloud = PatchCloud::kRaw;  // Steps 11-15 read this depth (preprocess.h).
   // [px] FindNeighbourhood's smoothing_px (saliency/neighbourhood.h): the step-11 points' light
   // smoothing, a 5x5 discontinuity-preserving mean depth; 0: none (paper).

@@ -9,6 +9,12 @@
 #include "trailpatch/util/random.h"
 
 namespace trailpatch {
+
+NeighbourhoodOptions AccurateNeighbourhoodOptions() {
+  NeighbourhoodOptions o;
+  o.max_points = 100;
+  return o;
+}
 namespace {
 
 constexpr int kMaxHalf = 255;  // Largest window half side the path table covers.

@@ -89,6 +89,13 @@ Neighbourhood FindNeighbourhood(const OrganizedCloud& cloud, const Intrinsics& i
 // times stage IV's cost.)
 constexpr int kMaxSmoothingPx = 3;
 constexpr int kAccurateSmoothingPx = 2;  // The accurate profile's (pipeline/options.h).
+
+// The accurate profile's neighbourhood (pipeline/options.h): the paper's r, 100 points instead
+// of 50. Its jet fit (FitOptions::surface_order 4, a 2.5 cm kernel) weighs mostly the points near
+// the vertex, about a sixth of a uniform sample of the 10 cm ball: 50 leave ~8 effective points
+// for 15 unknowns. On the default trail (README "Accuracy") the median normal error is 1.06 deg
+// with 50, 0.88 with 100 and 0.79 with 200, the last at 1.5 times the frame time (11.5 ms).
+NeighbourhoodOptions AccurateNeighbourhoodOptions();
 Neighbourhood FindNeighbourhood(const DepthImage& depth, const Intrinsics& intrinsics,
                                 const Eigen::Vector3f& centre, uint64_t stream,
                                 const NeighbourhoodOptions& options = {}, int smoothing_px = 0);
