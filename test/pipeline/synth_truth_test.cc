@@ -7,14 +7,15 @@
 //     1.5 1/m (p90); the vertex on the true surface within 1 mm (median);
 //   human, at the simulated footsteps: the vertex within 5 mm (median) of the annotated pixel's
 //     true 3D point; the DoNG error against the true slope there at most 1 deg (median).
-// Met and asserted as stated: the auto vertex and the footstep vertex.
-// Not met yet (issue 13 stays open for them; README "Accuracy" has the numbers): on a trail as
-// rough as the paper's most valid auto patches sit where the curvature changes within the foot-
-// sized disc, which a paraboloid cannot follow, so the normal error at the centre is ~1.6 / 5 deg
-// (median / p90) and |dk| ~0.55 / 2.8 1/m, and the footstep DoNG error ~1.1-1.3 deg median
-// (people step into gaps and onto stones here). For those the test asserts what the accurate profile
-// does achieve: at most 0.4x (normals) and 0.75x (curvatures) the paper profile's errors on the
-// same patches' trail, and guard bounds of the measured values with ~25% margin.
+// Met and asserted as stated: the auto vertex, the footstep vertex and the footstep DoNG (0.95 deg
+// median here, 0.90 on README's 300-frame trail).
+// Not met yet (issue 13 stays open for them; README "Accuracy" has the numbers): the auto normal
+// at the centre, 0.87 / 2.78 deg (median / p90) here, and |dkmin|, |dkmax| 0.42 / 1.94 and
+// 0.52 / 2.57 1/m: with the quartic jet what is left is mostly the Kinect noise (noise-free, the
+// same trail is within every target). For those the test asserts what the accurate profile does
+// achieve: at most 0.4x (normals) and 0.75x (curvatures) the paper profile's errors on the same
+// trail, and guard bounds of the measured values with ~25% margin (the previous round's
+// paraboloid measured ~1.6 / 5 deg and 0.55 / 2.8 1/m).
 // The paper profile is measured beside it and printed.
 #include <gtest/gtest.h>
 
@@ -85,19 +86,17 @@ TEST(PipelineSynthTruth, DefaultProfileAgainstTheAccuracyTargetsOnTheRoughTrail)
     EXPECT_LE(All(a, m).p90, 0.75 * All(p, m).p90) << AccuracyMetricKey(m);
   }
   // Guards (targets 0.5 / 2 deg and 0.3 / 1.5 1/m not met yet, see the header).
-  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).median, 2.0);
-  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).p90, 6.0);
-  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).median, 0.7);
-  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).median, 0.85);
-  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).p90, 3.5);
-  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).p90, 3.7);
+  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).median, 1.1);
+  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).p90, 3.5);
+  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).median, 0.55);
+  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).median, 0.65);
+  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).p90, 2.4);
+  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).p90, 3.2);
 
   const AccuracyReport& h = acc.human;
   ASSERT_GE(h.classes[kTerrainClasses].n, 30u);
   EXPECT_LE(All(h, AccuracyMetric::kVertexMm).median, 5.0);  // Target met.
-  // DoNG: target 1 deg not met yet (see the header): 0.4x the paper profile's, and a guard.
-  EXPECT_LE(All(h, AccuracyMetric::kDongDeg).median, 0.4 * All(pap.human, AccuracyMetric::kDongDeg).median);
-  EXPECT_LE(All(h, AccuracyMetric::kDongDeg).median, 1.5);
+  EXPECT_LE(All(h, AccuracyMetric::kDongDeg).median, 1.0);  // Target met.
   // The paper profile's footstep vertex is centimetres off (a one-sided neighbourhood's centroid).
   EXPECT_GT(All(pap.human, AccuracyMetric::kVertexMm).median, 5.0);
 }
