@@ -129,7 +129,11 @@
 //     move with the points; see Covariance() in fit.cc). H^-1 is the pseudo-inverse of the scaled
 //     matrix dropping eigenvalues below 1e-10 of the largest: directions the points do not
 //     determine (turning a circular or plane patch about its normal) get 0 variance and
-//     covariance_rank < 6 (line) / 8 (free) says so.
+//     covariance_rank < 6 (line) / 8 (free) says so. A jet (surface_order 3, 4) is propagated
+//     through the ray's line model with its higher-order terms as extra unknowns (their values
+//     in the patch's frame by least squares); they are not counted in covariance_rank. This is
+//     the first-order covariance of that model's solution, which the jet equals for noise-free
+//     data and approximates to first order otherwise.
 #pragma once
 
 #include <Eigen/Core>
