@@ -36,7 +36,16 @@ struct Data {
   std::vector<PatchFit> fits;  // Our results, for the residual / coverage benchmarks.
 };
 
-Data MakeData(int n);
+Data MakeData(int n) {
+  Data d;
+  for (int i = 0; i < kNeighbourhoods; ++i) {
+    d.hoods.push_back(test::RockNeighbourhood(1000 + i, nullptr, n));
+    const auto& h = d.hoods.back();
+    d.guesses.push_back(InitialPatchGuess(h.data(), h.size(), FitOptions()).patch);
+    d.fits.push_back(FitPatch(h, FitOptions()));
+  }
+  return d;
+}
 
 // n = 50: the paper's n_f; 100: the accurate profile's (AccurateNeighbourhoodOptions).
 const Data& GetData(int n = 50) {
@@ -44,18 +53,6 @@ const Data& GetData(int n = 50) {
   return n == 100 ? d100 : d50;
 }
 
-Data MakeData(int n) {
-  {
-    Data d;
-    for (int i = 0; i < kNeighbourhoods; ++i) {
-      d.hoods.push_back(test::RockNeighbourhood(1000 + i, nullptr, n));
-      const auto& h = d.hoods.back();
-      d.guesses.push_back(InitialPatchGuess(h.data(), h.size(), FitOptions()).patch);
-      d.fits.push_back(FitPatch(h, FitOptions()));
-    }
-    return d;
-  }
-}
 
 void Report(benchmark::State& state, int ok, long iterations) {
   state.counters["ok_fraction"] = benchmark::Counter(ok, benchmark::Counter::kAvgIterations);

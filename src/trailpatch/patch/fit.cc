@@ -39,12 +39,10 @@ class SmallBuffer {
 };
 
 // Higher-order terms of the local surface (FitOptions::surface_order): z = 1/2 (kx x^2 + ky y^2)
-// + sum_k a_k x^i_k y^j_k over the monomials below, cubic ones first, then quartic ones, each
-// degree in decreasing powers of x. Index k of x^i y^j (degree d = i + j): offset(d) + d - i.
+// + sum_k a_k m_k(x, y) over the monomials of Monomials() below: the cubic ones first, then the
+// quartic ones, each degree in decreasing powers of x.
 constexpr int kMaxHigherTerms = 9;
 constexpr int kHigherTerms[5] = {0, 0, 0, 4, 9};  // By surface order.
-constexpr int kMonomialX[kMaxHigherTerms] = {3, 2, 1, 0, 4, 3, 2, 1, 0};  // i_k
-constexpr int kMonomialY[kMaxHigherTerms] = {0, 1, 2, 3, 0, 1, 2, 3, 4};  // j_k
 using HigherTerms = Eigen::Matrix<double, kMaxHigherTerms, 1>;
 
 // The fit state in centred coordinates (c relative to the centroid m).
@@ -199,7 +197,8 @@ struct FreeModel {
 
 // SPL's centre constraint: c = t * line (line = n0 through the centroid, or kRay's ray):
 // (dk, dw, dt), then the M higher-order coefficients da (FitOptions::surface_order), which enter
-// linearly.
+// linearly. M > 0 serves the jets' covariance only (Row, Scales): the jets are solved linearly by
+// JetAtRay, and Update moves (k, R, c) alone.
 template <int kM>
 struct LineModelT {
   static constexpr int M = kM;
@@ -234,7 +233,6 @@ struct LineModelT {
     out.k = s.k + d.template head<2>();
     out.c = s.c + d[5] * line;
     out.R = s.R * ExpSO3(d.template segment<3>(2));
-    if constexpr (M > 0) out.a.template head<M>() += d.template tail<M>();
     return out;
   }
 };
@@ -658,7 +656,7 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
   constexpr int kEy[kMaxP] = {0, 1, 2, 0, 1, 0, 0, 1, 2, 3, 0, 1, 2, 3, 4};
   constexpr double kF[kMaxP] = {0.5, 1, 0.5, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
   using Basis = Eigen::Matrix<double, kMaxP, 1>;
-  const int P_max = 6 + kHigherTerms[std::clamp(surface_order, 2, 4)];  // Terms used.
+  const int P = 6 + kHigherTerms[std::clamp(surface_order, 2, 4)];  // Terms used.
   const double rho = nb.rho;
   Eigen::Matrix<double, kMaxP, kMaxP> A = Eigen::Matrix<double, kMaxP, kMaxP>::Zero();
   Basis v = Basis::Zero();
@@ -684,7 +682,6 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
     sol.template head<S>() = ldlt.solve(v.template head<S>());
     return sol.allFinite();
   };
-  const int P = P_max;
   const bool solved = P == kMaxP ? solve(std::integral_constant<int, kMaxP>())
                       : P == 10  ? solve(std::integral_constant<int, 10>())
                                  : solve(std::integral_constant<int, 6>());

@@ -982,38 +982,32 @@ void GenerateTrail(const TerrainOptions& o, Rng* rng, TerrainDefinition* d) {
   }
 
   const double area = (o.x_max_m - o.x_min_m) * 2 * o.y_half_width_m;
-  const size_t stones = static_cast<size_t>(std::llround(t.stone_density_per_m2 * area));
-  for (size_t i = 0; i < stones; ++i) {
+  // Each dome: a uniform spot, the major semi-axis log-uniform in [min, max], minor / major
+  // uniform in the aspect range, a uniform orientation, then its height; drawn in this order.
+  auto dome = [&](double a_min, double a_max, double aspect_min, double aspect_max) {
     Rock r;
     r.x_m = rng->Uniform(o.x_min_m, o.x_max_m);
     r.y_m = rng->Uniform(-o.y_half_width_m, o.y_half_width_m);
-    r.radius_major_m = t.stone_radius_min_m * std::pow(t.stone_radius_max_m / t.stone_radius_min_m, rng->Uniform());
-    r.radius_minor_m = std::max(1e-3, r.radius_major_m * rng->Uniform(t.stone_aspect_min, 1.0));
+    r.radius_major_m = a_min * std::pow(a_max / a_min, rng->Uniform());
+    r.radius_minor_m = std::max(1e-3, r.radius_major_m * rng->Uniform(aspect_min, aspect_max));
     r.orientation_rad = rng->Uniform(0, kPi);
+    return r;
+  };
+  auto count = [&](double density) { return static_cast<size_t>(std::llround(density * area)); };
+  for (size_t i = 0, n = count(t.stone_density_per_m2); i < n; ++i) {
+    Rock r = dome(t.stone_radius_min_m, t.stone_radius_max_m, t.stone_aspect_min, 1.0);
     r.height_m = std::clamp(r.radius_major_m * rng->Uniform(t.stone_height_ratio_min, t.stone_height_ratio_max),
                             t.stone_height_min_m, t.stone_height_max_m);
     d->rocks.push_back(r);
   }
-  const size_t ridges = static_cast<size_t>(std::llround(t.ridge_density_per_m2 * area));
-  for (size_t i = 0; i < ridges; ++i) {
-    Rock r;
-    r.x_m = rng->Uniform(o.x_min_m, o.x_max_m);
-    r.y_m = rng->Uniform(-o.y_half_width_m, o.y_half_width_m);
-    r.radius_major_m = t.ridge_radius_min_m * std::pow(t.ridge_radius_max_m / t.ridge_radius_min_m, rng->Uniform());
-    r.radius_minor_m = std::max(1e-3, r.radius_major_m * rng->Uniform(t.ridge_aspect_min, t.ridge_aspect_max));
-    r.orientation_rad = rng->Uniform(0, kPi);
+  for (size_t i = 0, n = count(t.ridge_density_per_m2); i < n; ++i) {
+    Rock r = dome(t.ridge_radius_min_m, t.ridge_radius_max_m, t.ridge_aspect_min, t.ridge_aspect_max);
     r.height_m = std::clamp(r.radius_minor_m * rng->Uniform(t.ridge_height_ratio_min, t.ridge_height_ratio_max),
                             t.stone_height_min_m, t.stone_height_max_m);
     d->rocks.push_back(r);
   }
-  const size_t hollows = static_cast<size_t>(std::llround(t.hollow_density_per_m2 * area));
-  for (size_t i = 0; i < hollows; ++i) {
-    Rock r;
-    r.x_m = rng->Uniform(o.x_min_m, o.x_max_m);
-    r.y_m = rng->Uniform(-o.y_half_width_m, o.y_half_width_m);
-    r.radius_major_m = t.hollow_radius_min_m * std::pow(t.hollow_radius_max_m / t.hollow_radius_min_m, rng->Uniform());
-    r.radius_minor_m = std::max(1e-3, r.radius_major_m * rng->Uniform(t.hollow_aspect_min, t.hollow_aspect_max));
-    r.orientation_rad = rng->Uniform(0, kPi);
+  for (size_t i = 0, n = count(t.hollow_density_per_m2); i < n; ++i) {
+    Rock r = dome(t.hollow_radius_min_m, t.hollow_radius_max_m, t.hollow_aspect_min, t.hollow_aspect_max);
     r.height_m = -r.radius_minor_m * rng->Uniform(t.hollow_depth_ratio_min, t.hollow_depth_ratio_max);
     d->rocks.push_back(r);
   }
