@@ -32,6 +32,10 @@ int RunSynth(int argc, char** argv) {
   args.AddOption("passes", "walks of each subject along the same recorded trail",
                  std::to_string(defaults.footsteps.passes));
   args.AddFlag("no-noise", "exact depth: no Kinect noise, quantisation or dropouts");
+  args.AddOption("noise-scale",
+                 "Kinect v1 noise times S: the axial sigma and the disparity step (a better or worse sensor; "
+                 "0 < S <= 10)",
+                 "1");
   args.AddFlag("no-rgb", "do not render the shaded colour images");
   if (!args.Parse(argc, argv)) return 0;
 
@@ -56,6 +60,12 @@ int RunSynth(int argc, char** argv) {
   o.footsteps.subjects = static_cast<int>(subjects);
   o.footsteps.passes = static_cast<int>(passes);
   o.noise.enabled = !args.Flag("no-noise");
+  const double noise_scale = args.GetDouble("noise-scale");
+  if (!(noise_scale > 0 && noise_scale <= 10))
+    throw Error("trailpatch synth: --noise-scale: expected a number in (0, 10]");
+  o.noise.sigma_a_m *= noise_scale;
+  o.noise.sigma_b_per_m *= noise_scale;
+  o.noise.disparity_step_px *= noise_scale;
   o.render.rgb = !args.Flag("no-rgb");
   std::string why;
   if (!o.Check(&why)) throw Error("trailpatch synth: " + why);

@@ -387,6 +387,19 @@ TEST(GeneratorTest, CliWritesARecordingAndRejectsBadOptions) {
   EXPECT_TRUE(fs::exists(dir + "/rec/truth/terrain.json"));
   EXPECT_TRUE(fs::exists(dir + "/rec/annotations/footsteps.json"));
   EXPECT_EQ(ReadJsonFile(dir + "/rec/truth/terrain.json")["kind"], "steps");
+  // --noise-scale: the Kinect model's axial sigma and disparity step, scaled, as the recording
+  // records them.
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " synth --out " + dir + "/half --frames 1 --terrain slope " +
+                                 "--no-rgb --noise-scale 0.5",
+                             &out),
+            0)
+      << out;
+  const Json noise = ReadJsonFile(dir + "/half/recording.json")["source"]["synth"]["noise"];
+  const KinectNoiseOptions kinect;
+  EXPECT_DOUBLE_EQ(noise["sigma_a_m"].get<double>(), 0.5 * kinect.sigma_a_m);
+  EXPECT_DOUBLE_EQ(noise["sigma_b_per_m"].get<double>(), 0.5 * kinect.sigma_b_per_m);
+  EXPECT_DOUBLE_EQ(noise["disparity_step_px"].get<double>(), 0.5 * kinect.disparity_step_px);
+  EXPECT_DOUBLE_EQ(noise["sigma_z0_m"].get<double>(), kinect.sigma_z0_m);
 
   EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --out " + dir + "/bad --terrain lava", &out), 2);
   EXPECT_NE(out.find("terrain.kind 'lava'"), std::string::npos) << out;
@@ -397,6 +410,12 @@ TEST(GeneratorTest, CliWritesARecordingAndRejectsBadOptions) {
   for (const std::string bad : {"--subjects 0", "--subjects 1000000", "--passes 0", "--passes 1000000"}) {
     EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --out " + dir + "/bad " + bad, &out), 2) << bad;
     EXPECT_NE(out.find(bad.substr(0, bad.find(' '))), std::string::npos) << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  }
+  for (const std::string bad : {"0", "-1", "11", "abc"}) {
+    EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --out " + dir + "/bad --noise-scale " + bad, &out), 2)
+        << bad;
+    EXPECT_NE(out.find("--noise-scale"), std::string::npos) << out;
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   }
   EXPECT_EQ(test::RunCommand(test::CliPath() + " synth --frames 3", &out), 2);  // No --out.
