@@ -32,6 +32,9 @@ int RunFit(int argc, char** argv) {
                  "or 4 (the accurate profile's: 4)", "2");
   args.AddOption("ray-kernel", "with --center ray: Gaussian kernel about the vertex [m] (0: none; "
                  "the accurate profile's: 0.03)", "0");
+  args.AddOption("robust", "with --surface-order 3 or 4: Tukey constant c of the second jet's robust "
+                 "weights, in robust sigmas of the first jet's residuals (0: off; the accurate "
+                 "profile's: 3)", "0");
   args.AddOption("curvature-tolerance", "surface type tolerance [1/m]", "0.1");
   args.AddFlag("no-validation", "report the fit's status without Steps 13-15");
   if (!args.Parse(argc, argv)) return 0;
@@ -64,6 +67,9 @@ int RunFit(int argc, char** argv) {
   options.surface_order = static_cast<int>(order);
   if (options.surface_order > 2 && options.center != CenterMode::kRay)
     ThrowError("trailpatch fit", 0, "--surface-order", "3 and 4 only with --center ray");
+  options.robust_c = args.GetDouble("robust");
+  if (options.robust_c != 0.0 && options.surface_order == 2)
+    ThrowError("trailpatch fit", 0, "--robust", "only with --surface-order 3 or 4");
   std::string why;
   if (!options.Check(&why)) ThrowError("trailpatch fit", 0, "options", why);
 

@@ -101,6 +101,12 @@ void FitRayOrder(benchmark::State& state) {
   o.surface_order = static_cast<int>(state.range(0));
   FitWith(state, o, true, static_cast<int>(state.range(1)));
 }
+// The same without the robust second jet (fit.robust_c 0): what its weights cost.
+void FitRayPlain(benchmark::State& state) {
+  FitOptions o = AccurateFitOptions();
+  o.robust_c = 0.0;
+  FitWith(state, o, true, 100);
+}
 void FitRayNoKernel(benchmark::State& state) {
   FitOptions o = AccurateFitOptions();
   o.ray_kernel_m = 0.0;
@@ -180,6 +186,7 @@ void CeresFree(benchmark::State& state) {
 
 BENCHMARK(FitDefault)->Name("fit50/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(FitRay)->Name("fit100_ray/ours")->Unit(benchmark::kMicrosecond);
+BENCHMARK(FitRayPlain)->Name("fit100_ray_plain/ours")->Unit(benchmark::kMicrosecond);
 BENCHMARK(FitRayOrder)
     ->Name("fit_ray_order/ours")
     ->ArgNames({"order", "n"})

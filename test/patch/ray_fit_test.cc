@@ -165,6 +165,68 @@ TEST(RayFit, TheQuarticJetIsExactWhereTheCurvatureChangesAndTheParaboloidIsNot) 
   EXPECT_GT(std::abs(fp.patch.kmin() - kx) + std::abs(fp.patch.kmax() - ky), 0.5);
 }
 
+// fit.robust_c: flying pixels (the depth a Kinect reports between a stone's edge and the ground
+// behind it, anywhere along the ray) inside the neighbourhood are no part of the surface under the
+// foot. The quartic jet alone bends toward them; with Tukey weights from the first jet's residuals
+// the second jet describes the surface the ray meets. The truth: a paraboloid (kmin -8, kmax -3
+// 1/m) seen 40 deg off its normal, 1 mm noise, 100 points, 8 of them moved 1-5 cm along their
+// rays toward the sensor.
+TEST(RayFit, RobustJetIgnoresFlyingPixels) {
+  const double kx = -8.0, ky = -3.0, deg = 180.0 / M_PI;
+  const Eigen::Vector3d c(0.05, -0.1, 1.6);  // Vertex [m], camera frame.
+  // The normal toward the sensor, 40 deg off the viewing direction.
+  const Eigen::Vector3d n =
+      (Eigen::AngleAxisd(40.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()) * -c.normalized());
+  Eigen::Matrix3d R;
+  R.col(2) = n;
+  R.col(0) = (Eigen::Vector3d::UnitX() - n.x() * n).normalized();
+  R.col(1) = n.cross(R.col(0));
+  FitOptions robust = AccurateFitOptions();
+  ASSERT_EQ(robust.robust_c, 3.0);
+  FitOptions plain = robust;
+  plain.robust_c = 0.0;
+  // Sum of the normal error [deg] and both curvature errors [1/m].
+  auto error = [&](const PatchFit& f) {
+    return test::AngleBetween(f.patch.Normal(), n) * deg + std::abs(f.patch.kmin() - kx) +
+           std::abs(f.patch.kmax() - ky);
+  };
+  std::vector<double> robust_err, plain_err, robust_vertex;
+  for (int trial = 0; trial < 20; ++trial) {
+    Rng rng(test::BaseSeed(), 3600 + trial);
+    std::vector<Eigen::Vector3d> pts;
+    while (pts.size() < 100) {
+      const double x = rng.Uniform(-0.09, 0.09), y = rng.Uniform(-0.09, 0.09);
+      if (x * x + y * y > 0.09 * 0.09) continue;
+      const double z = 0.5 * (kx * x * x + ky * y * y) + 0.001 * rng.Normal();
+      pts.push_back(c + R * Eigen::Vector3d(x, y, z));
+    }
+    for (int i = 0; i < 8; ++i) pts[i] *= 1.0 - rng.Uniform(0.01, 0.05) / pts[i].norm();
+    const PatchFit fr = FitPatch(pts.data(), pts.size(), robust, nullptr, &c);
+    const PatchFit fp = FitPatch(pts.data(), pts.size(), plain, nullptr, &c);
+    ASSERT_EQ(fr.status, FitStatus::kOk);
+    ASSERT_EQ(fp.status, FitStatus::kOk);
+    robust_err.push_back(error(fr));
+    plain_err.push_back(error(fp));
+    robust_vertex.push_back((fr.patch.c - c).norm());
+    EXPECT_LT(robust_vertex.back(), 0.005) << trial;  // Every time within 5 mm of the ray's hit.
+  }
+  std::sort(robust_err.begin(), robust_err.end());
+  std::sort(plain_err.begin(), plain_err.end());
+  std::sort(robust_vertex.begin(), robust_vertex.end());
+  // Medians over the trials: the vertex within 1 mm, the errors within what 1 mm noise alone
+  // leaves (1-2 deg + 1/m without any flying pixel) and well below the plain jet's (why the
+  // option exists: measured ~4 times).
+  EXPECT_LT(robust_vertex[10], 0.001);
+  EXPECT_LT(robust_err[10], 2.5);
+  EXPECT_GT(plain_err[10], 2.0 * robust_err[10])
+      << "plain " << plain_err[10] << " robust " << robust_err[10];
+  FitOptions neg = robust;
+  neg.robust_c = -1.0;
+  std::string why;
+  EXPECT_FALSE(neg.Check(&why));
+  EXPECT_NE(why.find("robust_c"), std::string::npos) << why;
+}
+
 TEST(RayFit, ANonFiniteAnchorIsNonFiniteInputAndOtherModesIgnoreTheAnchor) {
   Rng rng(test::BaseSeed(), 34);
   const Patch truth = test::RandomPatch(SurfaceType::kElliptic, &rng);

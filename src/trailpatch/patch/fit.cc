@@ -649,7 +649,7 @@ void SeedHigherTerms(const Neighbourhood& nb, const double* w, State* s) {
 // frame, then in the first jet's tangent frame at its vertex (exact for a paraboloid to O(t^2)).
 bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
               const Eigen::Vector3d& ray, const Eigen::Matrix3d& frame,
-              const Eigen::Vector3d& origin, State* guess) {
+              const Eigen::Vector3d& origin, State* guess, double* residuals = nullptr) {
   constexpr int kMaxP = 6 + kMaxHigherTerms;
   // Terms: 1/2 x^2, x y, 1/2 y^2, x, y, 1, then the monomials of State::a.
   constexpr int kEx[kMaxP] = {2, 1, 0, 1, 0, 0, 3, 2, 1, 0, 4, 3, 2, 1, 0};
@@ -658,15 +658,19 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
   using Basis = Eigen::Matrix<double, kMaxP, 1>;
   const int P = 6 + kHigherTerms[std::clamp(surface_order, 2, 4)];  // Terms used.
   const double rho = nb.rho;
-  Eigen::Matrix<double, kMaxP, kMaxP> A = Eigen::Matrix<double, kMaxP, kMaxP>::Zero();
-  Basis v = Basis::Zero();
-  for (size_t i = 0; i < nb.n; ++i) {
-    const Eigen::Vector3d p = frame.transpose() * (nb.q[i] - origin) / rho;
+  auto Basis_ = [](const Eigen::Vector3d& p) {
     const double x = p.x(), y = p.y(), xx = x * x, xy = x * y, yy = y * y;
     Basis phi;
     phi.head<6>() << 0.5 * xx, xy, 0.5 * yy, x, y, 1.0;
     phi.tail<kMaxHigherTerms>() << xx * x, xx * y, x * yy, yy * y, xx * xx, xx * xy, xx * yy,
         xy * yy, yy * yy;
+    return phi;
+  };
+  Eigen::Matrix<double, kMaxP, kMaxP> A = Eigen::Matrix<double, kMaxP, kMaxP>::Zero();
+  Basis v = Basis::Zero();
+  for (size_t i = 0; i < nb.n; ++i) {
+    const Eigen::Vector3d p = frame.transpose() * (nb.q[i] - origin) / rho;
+    const Basis phi = Basis_(p);
     const double wi = w ? w[i] : 1.0;
     AddOuterUpper<kMaxP>(&A, phi, wi);
     v.noalias() += (wi * p.z()) * phi;
@@ -727,6 +731,13 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
   if (!hit || !(std::abs(s - s0) <= 3.0) || !std::isfinite(s)) return false;
   const Eigen::Vector3d at = o + s * u;
   const Jet j = eval(at.x(), at.y());
+  if (residuals) {
+    // z - g at each point (the same basis as the fit; unused terms have sol 0): [m].
+    for (size_t i = 0; i < nb.n; ++i) {
+      const Eigen::Vector3d p = frame.transpose() * (nb.q[i] - origin) / rho;
+      residuals[i] = rho * (p.z() - Basis_(p).dot(sol));
+    }
+  }
   State jet;
   Osculate(frame, j.gx, j.gy, j.gxx / rho, j.gxy / rho, j.gyy / rho, &jet);
   jet.c = origin + frame * (rho * at);
@@ -927,6 +938,25 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
   }
 }
 
+// FitOptions::robust_c: e (n residuals [m]) becomes the weights base_i (1 when base is null)
+// times Tukey's biweight (1 - (e_i / (c s))^2)^2, 0 where |e_i| >= c s, s = 1.4826 median |e_i|.
+// All residuals 0 (noise-free data the jet describes exactly): the base weights.
+void TukeyWeights(double c, const double* base, size_t n, double* e) {
+  SmallBuffer<double> a(n);
+  for (size_t i = 0; i < n; ++i) a[i] = std::abs(e[i]);
+  std::nth_element(a.data(), a.data() + n / 2, a.data() + n);
+  const double scale = c * 1.4826 * a[n / 2];
+  for (size_t i = 0; i < n; ++i) {
+    const double b = base ? base[i] : 1.0;
+    if (!(scale > 0.0)) {
+      e[i] = b;
+      continue;
+    }
+    const double t = e[i] / scale;
+    e[i] = std::abs(t) < 1.0 ? b * (1.0 - t * t) * (1.0 - t * t) : 0.0;
+  }
+}
+
 // --- The whole fit --------------------------------------------------------------------------
 
 // Steps 2-10 on points already centred on their centroid m (FitImpl below does step 1).
@@ -982,13 +1012,18 @@ PatchFit FitCentred(Eigen::Vector3d* q, size_t n, const Eigen::Vector3d& m,
   bool jet_solution = false;
   if (on_ray && !guess_only && (use_kernel || options.surface_order > 2)) {
     const State step4 = guess;
-    if (JetAtRay(nb, kernel_ptr, options.surface_order, ray, step4.R, step4.c, &guess)) {
+    // robust_c: the second jet's weights also get Tukey's biweight of the first jet's residuals.
+    const bool robust = options.robust_c > 0.0 && options.surface_order > 2;
+    SmallBuffer<double> jet_w(robust ? n : 0);  // First the residuals, then the weights.
+    if (JetAtRay(nb, kernel_ptr, options.surface_order, ray, step4.R, step4.c, &guess,
+                 robust ? jet_w.data() : nullptr)) {
       if (use_kernel) centre_kernel(guess.c);
+      if (robust) TukeyWeights(options.robust_c, kernel_ptr, n, jet_w.data());
       if (options.surface_order > 2) {
         // Again in the first jet's tangent frame at its vertex (JetAtRay: the tilt's error).
         const State first = guess;
-        jet_solution = JetAtRay(nb, kernel_ptr, options.surface_order, ray, first.R, first.c,
-                                &guess);
+        jet_solution = JetAtRay(nb, robust ? jet_w.data() : kernel_ptr, options.surface_order,
+                                ray, first.R, first.c, &guess);
         if (!jet_solution) guess = first;  // Then the paraboloid's solve from the first jet.
       }
     }
@@ -1240,6 +1275,8 @@ bool FitOptions::Check(std::string* why) const {
     return Fail(why, "ray_kernel_m: expected a finite value >= 0");
   if (surface_order < 2 || surface_order > 4)
     return Fail(why, "surface_order: expected 2, 3 or 4");
+  if (!(std::isfinite(robust_c) && robust_c >= 0.0))
+    return Fail(why, "robust_c: expected a finite value >= 0 (0: off)");
   if (surface_order > 2 && center != CenterMode::kRay)
     return Fail(why, "surface_order: " + std::to_string(surface_order) +
                          " needs center ray (the other centres fit the paraboloid alone: "
@@ -1266,6 +1303,7 @@ FitOptions AccurateFitOptions() {
   f.center = CenterMode::kRay;
   f.ray_kernel_m = 0.03;
   f.surface_order = 4;
+  f.robust_c = 3.0;
   return f;
 }
 

@@ -196,6 +196,13 @@ struct FitOptions {
   // bounds and coverage are the paraboloid's; its covariance (step 10) counts the extra terms as
   // nuisance unknowns.
   int surface_order = 2;
+  // [1] surface_order 3, 4: the second jet's points are also weighed by Tukey's biweight
+  // (1 - (e_i / (c s))^2)^2 (0 beyond c s) of their residual e_i from the first jet, s = 1.4826
+  // median |e_i| (a robust sigma). Points the jet does not describe (another stone's flank, the far
+  // side of a ledge or a crevice inside the 10 cm ball) then stop bending the patch; 0: off.
+  // (surface_order 2 has no second jet: ignored there, so an accurate profile switched to the
+  // paraboloid needs no other change.)
+  double robust_c = 0.0;
   int max_iterations = 50;               // Per LM solve (centroid-line model).
   int max_free_iterations = 30;          // Free refinement solve.
   // Stopping rules (step 5 above says how each is measured). Kinect depth is quantised (1 mm

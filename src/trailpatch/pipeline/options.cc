@@ -99,6 +99,7 @@ Json PipelineOptions::ToJson() const {
         {"max_center_offset_ratio", f.max_center_offset_ratio},
         {"ray_kernel_m", f.ray_kernel_m},
         {"surface_order", f.surface_order},
+        {"robust_c", f.robust_c},
         {"max_iterations", f.max_iterations},
         {"step_tolerance", f.step_tolerance},
         {"cost_tolerance", f.cost_tolerance},
@@ -180,7 +181,7 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
     const JsonReader f = j["fit"];
     f.RejectUnknownKeys({"curvature_tolerance_per_m", "boundary_probability", "center",
                          "max_center_offset_ratio", "ray_kernel_m", "surface_order",
-                         "max_iterations",
+                         "robust_c", "max_iterations",
                          "step_tolerance",
                          "cost_tolerance", "gradient_tolerance", "weighted", "compute_covariance",
                          "depth_jump_min_gap_m", "depth_jump_gap_fraction",
@@ -193,6 +194,7 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
     Get(f, "max_center_offset_ratio", &o.max_center_offset_ratio);
     Get(f, "ray_kernel_m", &o.ray_kernel_m);
     Get(f, "surface_order", &o.surface_order);
+    Get(f, "robust_c", &o.robust_c);
     Get(f, "max_iterations", &o.max_iterations);
     Get(f, "step_tolerance", &o.step_tolerance);
     Get(f, "cost_tolerance", &o.cost_tolerance);

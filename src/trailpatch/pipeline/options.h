@@ -10,7 +10,9 @@
 //                           each its 5x5 discontinuity-preserving mean (patch_smoothing_px 2),
 //                           with the vertex on the seed's (the footstep's) viewing ray
 //                           (CenterMode::kRay) and the quartic jet of the surface there under a
-//                           3 cm Gaussian kernel (fit.surface_order 4, fit.ray_kernel_m), so a
+//                           3 cm Gaussian kernel (fit.surface_order 4, fit.ray_kernel_m), its
+//                           second pass robust to points the first jet does not describe
+//                           (fit.robust_c 3: another stone, the far side of a ledge), so a
 //                           patch describes the ground where the foot is, also where its
 //                           curvature changes across the foot;
 //   paper                   exactly the paper's method as this project built it first: stage IV
