@@ -42,7 +42,7 @@ TEST(PipelineOptions, JsonRoundTripAndPartialOverride) {
   PipelineOptions a;
   const Json overrides = ParseJson(
       R"({"max_seeds": 40, "fixation": {"l_f_m": 1.5}, "validation": {"check_coverage": false},
-          "fit": {"center": "free", "surface_order": 2}, "seed": 9})",
+          "fit": {"center": "free", "surface_order": 2, "robust_c": 2.5}, "seed": 9})",
       "c.json");
   a.UpdateFromJson(JsonReader(overrides, "c.json"));
   EXPECT_EQ(a.max_seeds, 40);
@@ -50,6 +50,8 @@ TEST(PipelineOptions, JsonRoundTripAndPartialOverride) {
   EXPECT_EQ(a.saliency.fixation.l_d_m, 1.0);  // Untouched.
   EXPECT_FALSE(a.validation.check_coverage);
   EXPECT_EQ(a.fit.center, CenterMode::kFree);
+  EXPECT_EQ(a.fit.robust_c, 2.5);
+  EXPECT_TRUE(a.Check());  // robust_c is ignored by the paraboloid (surface_order 2).
   EXPECT_EQ(a.seed, 9u);
   // The accurate profile's quartic jet needs the ray centre: another centre alone is an error
   // that says what to change.
@@ -88,6 +90,7 @@ TEST(PipelineOptions, ProfilesDifferInStageFourOnly) {
   EXPECT_EQ(acc.fit.center, CenterMode::kRay);
   EXPECT_GT(acc.fit.ray_kernel_m, 0.0);
   EXPECT_EQ(acc.fit.surface_order, 4);
+  EXPECT_EQ(acc.fit.robust_c, 3.0);
   EXPECT_EQ(acc.neighbourhood.max_points, 100);
   EXPECT_EQ(paper.profile, "paper");
   EXPECT_EQ(paper.patch_cloud, PatchCloud::kFiltered);
@@ -95,6 +98,7 @@ TEST(PipelineOptions, ProfilesDifferInStageFourOnly) {
   EXPECT_EQ(paper.fit.center, CenterMode::kAuto);
   EXPECT_EQ(paper.fit.ray_kernel_m, 0.0);
   EXPECT_EQ(paper.fit.surface_order, 2);
+  EXPECT_EQ(paper.fit.robust_c, 0.0);
   EXPECT_EQ(paper.neighbourhood.max_points, 50);
   EXPECT_TRUE(paper.Check());
   // Everything else is the same.
@@ -104,6 +108,7 @@ TEST(PipelineOptions, ProfilesDifferInStageFourOnly) {
     (*j)["fit"].erase("center");
     (*j)["fit"].erase("ray_kernel_m");
     (*j)["fit"].erase("surface_order");
+    (*j)["fit"].erase("robust_c");
     (*j)["neighbourhood"].erase("max_points");
   }
   EXPECT_EQ(DumpJson(a), DumpJson(p));
