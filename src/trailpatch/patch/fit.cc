@@ -668,9 +668,16 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
   };
   Eigen::Matrix<double, kMaxP, kMaxP> A = Eigen::Matrix<double, kMaxP, kMaxP>::Zero();
   Basis v = Basis::Zero();
+  // With `residuals`: each point's basis row and height, kept for them.
+  Eigen::Matrix<double, Eigen::Dynamic, kMaxP + 1, Eigen::RowMajor> rows(residuals ? nb.n : 0,
+                                                                       kMaxP + 1);
   for (size_t i = 0; i < nb.n; ++i) {
     const Eigen::Vector3d p = frame.transpose() * (nb.q[i] - origin) / rho;
     const Basis phi = Basis_(p);
+    if (residuals) {
+      rows.row(i).head<kMaxP>() = phi.transpose();
+      rows(i, kMaxP) = p.z();
+    }
     const double wi = w ? w[i] : 1.0;
     AddOuterUpper<kMaxP>(&A, phi, wi);
     v.noalias() += (wi * p.z()) * phi;
@@ -733,10 +740,9 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
   const Jet j = eval(at.x(), at.y());
   if (residuals) {
     // z - g at each point (the same basis as the fit; unused terms have sol 0): [m].
-    for (size_t i = 0; i < nb.n; ++i) {
-      const Eigen::Vector3d p = frame.transpose() * (nb.q[i] - origin) / rho;
-      residuals[i] = rho * (p.z() - Basis_(p).dot(sol));
-    }
+    Eigen::Map<Eigen::VectorXd> e(residuals, nb.n);
+    e.noalias() = rows.col(kMaxP) - rows.leftCols<kMaxP>() * sol;
+    e *= rho;
   }
   State jet;
   Osculate(frame, j.gx, j.gy, j.gxx / rho, j.gxy / rho, j.gyy / rho, &jet);
