@@ -7,15 +7,15 @@
 //     1.5 1/m (p90); the vertex on the true surface within 1 mm (median);
 //   human, at the simulated footsteps: the vertex within 5 mm (median) of the annotated pixel's
 //     true 3D point; the DoNG error against the true slope there at most 1 deg (median).
-// Met and asserted as stated: the auto vertex, the footstep vertex and the footstep DoNG (0.95 deg
-// median here, 0.90 on README's 300-frame trail).
-// Not met yet (issue 13 stays open for them; README "Accuracy" has the numbers): the auto normal
-// at the centre, 0.87 / 2.78 deg (median / p90) here, and |dkmin|, |dkmax| 0.42 / 1.94 and
-// 0.52 / 2.57 1/m: with the quartic jet what is left is mostly the Kinect noise (noise-free, the
-// same trail is within every target). For those the test asserts what the accurate profile does
-// achieve: at most 0.4x (normals) and 0.75x (curvatures) the paper profile's errors on the same
-// trail, and guard bounds of the measured values with ~25% margin (the previous round's
-// paraboloid measured ~1.6 / 5 deg and 0.55 / 2.8 1/m).
+// Met and asserted as stated: the auto vertex, the footstep vertex and the footstep DoNG.
+// Not met with the trail's Kinect v1 noise (README "Accuracy" > "What limits it": fitting every
+// pixel of the ball still leaves 0.76 / 2.30 deg on the 300-frame trail; noise-free the default is
+// at the medians' targets): the auto normal at the centre, 0.82 / 2.44 deg (median / p90) here,
+// and |dkmin|, |dkmax| 0.42 / 1.83 and 0.53 / 2.36 1/m. For those the test asserts what the
+// accurate profile does achieve: at most 0.4x (normals) and 0.75x (curvatures) the paper
+// profile's errors on the same trail, and guard bounds of the measured values with ~15% margin
+// (TRAILPATCH_TEST_SEED changes the trail; the quartic jet without the robust pass measured
+// 0.87 / 2.78 deg, 0.42 / 1.94 and 0.52 / 2.57 1/m here).
 // The paper profile is measured beside it and printed.
 #include <gtest/gtest.h>
 
@@ -85,13 +85,13 @@ TEST(PipelineSynthTruth, DefaultProfileAgainstTheAccuracyTargetsOnTheRoughTrail)
     EXPECT_LE(All(a, m).median, 0.75 * All(p, m).median) << AccuracyMetricKey(m);
     EXPECT_LE(All(a, m).p90, 0.75 * All(p, m).p90) << AccuracyMetricKey(m);
   }
-  // Guards (targets 0.5 / 2 deg and 0.3 / 1.5 1/m not met yet, see the header).
-  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).median, 1.1);
-  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).p90, 3.5);
-  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).median, 0.55);
-  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).median, 0.65);
-  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).p90, 2.4);
-  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).p90, 3.2);
+  // Guards (targets 0.5 / 2 deg and 0.3 / 1.5 1/m not met with this noise, see the header).
+  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).median, 0.95);
+  EXPECT_LE(All(a, AccuracyMetric::kNormalDeg).p90, 2.8);
+  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).median, 0.5);
+  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).median, 0.62);
+  EXPECT_LE(All(a, AccuracyMetric::kKminAbs).p90, 2.1);
+  EXPECT_LE(All(a, AccuracyMetric::kKmaxAbs).p90, 2.7);
 
   const AccuracyReport& h = acc.human;
   ASSERT_GE(h.classes[kTerrainClasses].n, 30u);
