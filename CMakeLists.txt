@@ -28,6 +28,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+# ROS 1 bags (Debian's librosbag-storage-dev + message headers): cmake/FindRosbagStorage.cmake.
+find_package(RosbagStorage REQUIRED)
 
 # Where the shared, read-only test datasets live (CI lays them beside the checkout).
 set(TRAILPATCH_SHARED_DATASETS "${PROJECT_SOURCE_DIR}/../shared/datasets"
