@@ -10,6 +10,7 @@ const char* ToString(GravitySource s) {
     case GravitySource::kImuOrientation: return "imu_orientation";
     case GravitySource::kAccelerometer: return "accelerometer";
     case GravitySource::kGroundPlane: return "ground_plane";
+    case GravitySource::kImuFilter: return "imu_filter";
   }
   return "none";
 }
@@ -17,11 +18,12 @@ const char* ToString(GravitySource s) {
 GravitySource GravitySourceFromString(const std::string& s, const std::string& file,
                                       const std::string& field) {
   for (GravitySource g : {GravitySource::kNone, GravitySource::kImuOrientation,
-                          GravitySource::kAccelerometer, GravitySource::kGroundPlane})
+                          GravitySource::kAccelerometer, GravitySource::kGroundPlane,
+                          GravitySource::kImuFilter})
     if (s == ToString(g)) return g;
   ThrowError(file, 0, field,
              "unknown gravity source '" + s +
-                 "' (expected none, imu_orientation, accelerometer or ground_plane)");
+                 "' (expected none, imu_orientation, accelerometer, ground_plane or imu_filter)");
 }
 
 }  // namespace trailpatch

@@ -16,6 +16,7 @@ enum class GravitySource {
   kImuOrientation,  // Absolute orientation quaternions (the paper's UM6 Kalman filter), slerped.
   kAccelerometer,   // Accelerometer specific force, assumed static (-a / |a|).
   kGroundPlane,     // Estimated from the dominant plane of the depth (no IMU): not a measurement.
+  kImuFilter,       // trailpatch's attitude filter of gyro + accelerometer (attitude_filter.h).
 };
 const char* ToString(GravitySource s);
 // Throws Error naming `field` for an unknown name.

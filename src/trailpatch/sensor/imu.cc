@@ -29,6 +29,12 @@ bool ImuOptions::Check(std::string* why) const {
   return true;
 }
 
+ImuStream::ImuStream(std::vector<ImuSample> samples, const std::string& source,
+                     bool orientation_from_filter)
+    : ImuStream(std::move(samples), source) {
+  orientation_from_filter_ = orientation_from_filter && has_orientation_;
+}
+
 ImuStream::ImuStream(std::vector<ImuSample> samples, const std::string& source)
     : samples_(std::move(samples)) {
   for (size_t i = 0; i < samples_.size(); ++i) {
@@ -52,6 +58,10 @@ ImuStream::ImuStream(std::vector<ImuSample> samples, const std::string& source)
       if (!s.accel_mps2.allFinite()) ThrowError(source, 0, where, "accelerometer has NaN/inf");
       if (s.accel_mps2.norm() < 1e-6) ThrowError(source, 0, where, "accelerometer reads zero");
       accel_index_.push_back(i);
+    }
+    if (s.has_gyro) {
+      if (!s.gyro_radps.allFinite()) ThrowError(source, 0, where, "gyro has NaN/inf");
+      has_gyro_ = true;
     }
   }
   has_orientation_ = !orientation_index_.empty();
@@ -107,6 +117,7 @@ GravityEstimate ImuStream::GravityAt(double t, const Eigen::Quaterniond& cam_fro
           (cam_from_imu * world_from_imu.conjugate() * kGravityInWorld).normalized();
       g.ok = true;
       g.from_orientation = true;
+      g.from_filter = orientation_from_filter_;
       return g;
     }
     why << "no IMU orientation sample within " << options.max_gap_s << " s of IMU time "
