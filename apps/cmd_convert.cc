@@ -1,23 +1,71 @@
-// trailpatch convert REC --out DIR: any supported format into trailpatch's canonical one.
+// trailpatch convert REC --out DIR: any supported format into trailpatch's canonical one
+// (or, --to rosbag, into a ROS 1 bag in realsense2_camera's or the RealSense Viewer's layout).
 // Integer depth is copied as is (lossless, with the source's scale); float depth (PCD) is stored
 // in millimetres and the largest rounding error is reported. Bad frames are skipped and listed.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <unistd.h>
 
 #include "commands.h"
 #include "recording_options.h"
 #include "trailpatch/sensor/canonical_format.h"
+#include "trailpatch/sensor/rosbag.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/parallel.h"
 #include "trailpatch/util/progress.h"
 
 namespace trailpatch {
+namespace {
+
+int ConvertToRosbag(const Recording& rec, const ArgParser& args) {
+  RosbagWriteOptions o;
+  o.layout = args.Get("bag-layout");
+  o.depth_encoding = args.Get("bag-depth-encoding");
+  o.imu = args.Get("bag-imu");
+  o.separate_imu_topics = args.Flag("bag-separate-imu");
+  o.time_base_s = args.GetDouble("bag-time-base");
+  o.compression = args.Get("bag-compression");
+  const std::string out = args.Get("out");
+  // Written beside and renamed into place, so a .bag that exists is complete.
+  const std::string tmp = out + ".tmp" + std::to_string(::getpid());
+  std::vector<std::string> skipped;
+  RosbagWriteSummary s;
+  try {
+    s = WriteRosbag(rec, tmp, o, static_cast<int>(args.GetInt("threads")), &skipped);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  for (const std::string& k : skipped) std::fprintf(stderr, "warning: skipping frame %s\n", k.c_str());
+  if (s.frames == 0) {
+    std::remove(tmp.c_str());
+    throw Error(rec.path() + ": no frame could be decoded; nothing written");
+  }
+  if (std::rename(tmp.c_str(), out.c_str()) != 0) ThrowError(out, "cannot rename the bag into place");
+  std::printf("converted %zu of %zu frames from %s (%s) to %s (ROS bag, %s layout, depth %s)\n",
+              s.frames, rec.size(), rec.path().c_str(), rec.format().c_str(), out.c_str(),
+              o.layout.c_str(), o.depth_encoding.c_str());
+  std::printf("imu: %zu messages (%s)", s.imu_messages, o.imu.c_str());
+  if (s.imu_samples_dropped)
+    std::printf(", %zu samples before ROS time 0 left out (see --bag-time-base)", s.imu_samples_dropped);
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace
 
 int RunConvert(int argc, char** argv) {
-  ArgParser args("convert", "REC --out DIR [--threads N]");
-  args.SetPositionals(1, 1, "REC: a recording directory in any supported format");
-  args.AddRequired("out", "output directory (trailpatch format)");
+  ArgParser args("convert", "REC --out DIR|FILE.bag [--to trailpatch|rosbag] [--threads N]");
+  args.SetPositionals(1, 1, "REC: a recording (directory or .bag) in any supported format");
+  args.AddRequired("out", "output directory (trailpatch format) or .bag file (--to rosbag)");
+  args.AddOption("to", "output format: trailpatch or rosbag", "trailpatch");
+  args.AddOption("bag-layout", "--to rosbag: realsense2_camera or realsense_viewer", "realsense2_camera");
+  args.AddOption("bag-depth-encoding", "--to rosbag: 16UC1 (mm), 32FC1 (m) or mono16", "16UC1");
+  args.AddOption("bag-imu", "--to rosbag: IMU messages carry orientation, accel or accel_gyro", "accel_gyro");
+  args.AddFlag("bag-separate-imu", "--to rosbag: accel and gyro on their own topics");
+  args.AddOption("bag-time-base", "--to rosbag: added to every stamp [s] (ROS time is >= 0)", "0");
+  args.AddOption("bag-compression", "--to rosbag: none, lz4 or bz2", "none");
   args.AddOption("threads", "threads (0 = all cores)", "0");
   args.AddOption("float-depth-scale", "metres per unit when the source depth is float", "0.001");
   AddRecordingOptions(&args);
@@ -27,6 +75,9 @@ int RunConvert(int argc, char** argv) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::equivalent(in, out, ec)) throw Error("trailpatch convert: --out must differ from the input");
+  if (args.Get("to") == "rosbag") return ConvertToRosbag(*rec, args);
+  if (args.Get("to") != "trailpatch")
+    ThrowError("trailpatch convert", 0, "--to", "expected trailpatch or rosbag, got '" + args.Get("to") + "'");
 
   CanonicalRecordingMeta meta;
   meta.sensor = rec->sensor();

@@ -16,7 +16,7 @@ namespace trailpatch {
 
 int RunInfo(int argc, char** argv) {
   ArgParser args("info", "REC [--json] [--threads N]");
-  args.SetPositionals(1, 1, "REC: a recording directory");
+  args.SetPositionals(1, 1, "REC: a recording directory or a ROS .bag file");
   args.AddFlag("json", "print one JSON object");
   args.AddOption("threads", "decoding threads (0 = all cores)", "0");
   AddRecordingOptions(&args);
@@ -94,8 +94,11 @@ int RunInfo(int argc, char** argv) {
               {"rate_hz", imu.rate_hz()},
               {"has_orientation", imu.has_orientation()},
               {"has_accelerometer", imu.has_accel()},
+              {"has_gyro", imu.has_gyro()},
               {"time_offset_s", rec->imu_time_offset_s()},
               {"gaps", gaps}}}};
+  const Json details = rec->details();
+  for (const auto& [key, value] : details.items()) j[key] = value;
   if (args.Flag("json")) {
     std::cout << DumpJson(j);
     return 0;
@@ -111,12 +114,37 @@ int RunInfo(int argc, char** argv) {
   for (const auto& [s, c] : sources) std::printf("  [%s: %d frames]", s.c_str(), c);
   std::printf("\n");
   if (!imu.empty())
-    std::printf("imu         %zu samples at %.1f Hz (%s%s), offset %.4f s, %zu gaps > %.3f s\n",
-                imu.size(), imu.rate_hz(), imu.has_orientation() ? "orientation " : "",
-                imu.has_accel() ? "accelerometer" : "", rec->imu_time_offset_s(), gaps.size(),
+    std::printf("imu         %zu samples at %.1f Hz (%s%s%s), offset %.4f s, %zu gaps > %.3f s\n",
+                imu.size(), imu.rate_hz(),
+                !imu.has_orientation()             ? ""
+                : imu.orientation_from_filter() ? "filtered orientation "
+                                                : "orientation ",
+                imu.has_accel() ? "accelerometer" : "", imu.has_gyro() ? " gyro" : "", rec->imu_time_offset_s(), gaps.size(),
                 rec->options().imu.max_gap_s);
   else
     std::printf("imu         none\n");
+  if (rec->format() == "rosbag") {
+    std::printf("topics     ");
+    for (const auto& t : details["topics"])
+      std::printf(" %s (%s, %d)", t["name"].get<std::string>().c_str(),
+                  t["type"].get<std::string>().c_str(), t["count"].get<int>());
+    std::printf("\n");
+    auto name = [&](const char* key) {
+      return details[key].is_null() ? std::string("none") : details[key].get<std::string>();
+    };
+    std::printf("depth topic %s (%s; time from %s), intrinsics from %s\n", name("depth_topic").c_str(),
+                name("depth_encoding").c_str(), name("time_source").c_str(),
+                name("camera_info_topic").c_str());
+    std::printf("rgb topic   %s\n", name("rgb_topic").c_str());
+    std::printf("imu topic   %s: %s\n", name("imu_topic").c_str(), name("gravity").c_str());
+    for (const char* kind : {"depth", "rgb", "imu"})
+      if (details["candidates"][kind].size() > 1)
+        std::printf("candidates  %s: %s\n", kind, details["candidates"][kind].dump().c_str());
+    if (details["distortion"]["non_zero"].get<bool>())
+      std::printf("distortion  %s %s (not corrected)\n",
+                  details["distortion"]["model"].get<std::string>().c_str(),
+                  details["distortion"]["D"].dump().c_str());
+  }
   for (const auto& g : no_gravity)
     std::printf("no gravity  frame %d: %s\n", g["frame"].get<int>(),
                 g["why"].get<std::string>().c_str());

@@ -62,7 +62,7 @@ TEST(CliAuto, RunsOnATumDirectory) {
 TEST(CliAuto, BadArgumentsGiveOneLineErrors) {
   std::string log;
   EXPECT_EQ(test::RunCommand(test::CliPath() + " auto --recording /nope --out /tmp/x.json", &log), 2);
-  EXPECT_EQ(log, "error: /nope: not a directory (a recording is a folder)\n");
+  EXPECT_EQ(log, "error: /nope: not found (a recording is a folder or a ROS .bag file)\n");
   const std::string dir = test::RequireShared("pcl-testdata/test/grabber_sequences/pclzf");
   EXPECT_EQ(test::RunCommand(test::CliPath() + " auto --recording " + dir +
                                  " --out /tmp/x.json --frames 0,7",

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "trailpatch/sensor/canonical_format.h"
+#include "trailpatch/sensor/rosbag.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/hash.h"
 #include "trailpatch/util/strings.h"
@@ -15,12 +16,12 @@ bool RecordingOptions::Check(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  static const char* kFormats[] = {"auto", "trailpatch", "tum", "pclzf", "pcd", "tiff"};
+  static const char* kFormats[] = {"auto", "trailpatch", "tum", "pclzf", "pcd", "tiff", "rosbag"};
   bool known = false;
   for (const char* f : kFormats) known |= format == f;
-  if (!known) return fail("format '" + format + "' is not one of auto, trailpatch, tum, pclzf, pcd, tiff");
+  if (!known) return fail("format '" + format + "' is not one of auto, trailpatch, tum, pclzf, pcd, tiff, rosbag");
   if (!(association_tolerance_s > 0)) return fail("association_tolerance_s must be > 0");
-  if (!imu.Check(why) || !ground_plane.Check(why)) return false;
+  if (!imu.Check(why) || !ground_plane.Check(why) || !attitude_filter.Check(why)) return false;
   if (std::abs(tum_cam_from_accel.norm() - 1.0) > 1e-6) return fail("tum_cam_from_accel must be a unit quaternion");
   if (!(tum_depth_factor > 0)) return fail("tum_depth_factor must be > 0");
   return true;
@@ -68,8 +69,9 @@ Frame Recording::Read(size_t i) const {
         imu_.GravityAt(f.timestamp_s + imu_time_offset_s_, cam_from_imu_, options_.imu);
     if (g.ok) {
       f.gravity_in_cam = g.gravity_in_cam;
-      f.gravity_source =
-          g.from_orientation ? GravitySource::kImuOrientation : GravitySource::kAccelerometer;
+      f.gravity_source = g.from_filter        ? GravitySource::kImuFilter
+                         : g.from_orientation ? GravitySource::kImuOrientation
+                                              : GravitySource::kAccelerometer;
     } else {
       f.gravity_note = g.note;  // Reported, never guessed.
     }
@@ -128,6 +130,7 @@ void HashRecordingFile(const std::string& recording_dir, const std::string& file
 
 std::string RecordingContentHash(const Recording& rec) {
   if (rec.format() == "trailpatch") return RecordingContentHash(rec.path());
+  if (std::string own = rec.content_hash(); !own.empty()) return own;
   Sha256 h;
   h.Update("trailpatch-recording-identity 2\n" + rec.format() + "\n");
   h.Update(rec.intrinsics().ToJson().dump() + "\n");
@@ -143,7 +146,12 @@ std::string RecordingContentHash(const Recording& rec) {
 std::string DetectRecordingFormat(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(path, ec)) ThrowError(path, "not a directory (a recording is a folder)");
+  if (fs::is_regular_file(path, ec)) {
+    if (LooksLikeRosbag(path)) return "rosbag";
+    ThrowError(path, "not a recording (a recording is a folder or a ROS bag: *.bag, '#ROSBAG V2.0')");
+  }
+  if (!fs::is_directory(path, ec))
+    ThrowError(path, "not found (a recording is a folder or a ROS .bag file)");
   if (fs::exists(fs::path(path) / "recording.json")) return "trailpatch";
   if (fs::exists(fs::path(path) / "depth.txt")) return "tum";
   bool pclzf = false, tiff = false, pcd = false;
@@ -170,6 +178,7 @@ std::unique_ptr<Recording> OpenRecording(const std::string& path, const Recordin
   if (format == "pclzf") return OpenPclzfRecording(path, options);
   if (format == "pcd") return OpenPcdRecording(path, options);
   if (format == "tiff") return OpenTiffRecording(path, options);
+  if (format == "rosbag") return OpenRosbagRecording(path, options);
   ThrowError(path, 0, "--format", "unknown format '" + format + "'");
 }
 

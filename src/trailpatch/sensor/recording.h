@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "trailpatch/sensor/attitude_filter.h"
 #include "trailpatch/sensor/frame.h"
 #include "trailpatch/sensor/ground_plane.h"
 #include "trailpatch/sensor/imu.h"
@@ -15,9 +16,16 @@
 namespace trailpatch {
 
 struct RecordingOptions {
-  // "auto" (detect from the directory), "trailpatch", "tum", "pclzf", "pcd" or "tiff".
+  // "auto" (detect from the path), "trailpatch", "tum", "pclzf", "pcd", "tiff" or "rosbag".
   std::string format = "auto";
-  // TUM: largest |t_depth - t_rgb| [s] for a frame to get its colour image.
+  // ROS bags: topics overriding the automatic choice (rosbag.h); empty = automatic. "none" turns
+  // colour / the IMU off; imu_topic may name two topics, "ACCEL,GYRO".
+  std::string depth_topic, rgb_topic, imu_topic;
+  // ROS bags with a gyro and no orientation: gravity from the Mahony attitude filter (else from
+  // the accelerometer alone).
+  bool imu_filter = true;
+  AttitudeFilterOptions attitude_filter;
+  // TUM and ROS bags: largest |t_depth - t_rgb| [s] for a frame to get its colour image.
   double association_tolerance_s = 0.02;
   ImuOptions imu;
   // No IMU in the recording: estimate gravity from the dominant ground plane (flagged as such).
@@ -76,6 +84,15 @@ class Recording {
   // Fills depth_m (and depth_raw + depth_scale_m when the source is integer), rgb, intrinsics,
   // depth_file / rgb_file. Throws Error naming the file on any problem. Must be thread-safe.
   virtual void Decode(size_t i, Frame* frame) const = 0;
+
+ public:
+  // Format-specific facts for `info` (ROS bags: topics, the chosen ones, warnings); merged into
+  // its JSON. Empty by default.
+  virtual Json details() const { return Json::object(); }
+  // A format's own content hash ("sha256:..."), or empty for the generic one (RecordingContentHash).
+  virtual std::string content_hash() const { return std::string(); }
+
+ protected:
   // Checks the entries: timestamps strictly increasing. Call at the end of a subclass constructor.
   void ValidateEntries(const std::string& index_file) const;
 
@@ -103,8 +120,9 @@ class Recording {
 //    hashes as size -1 (the frame itself is reported as bad when it is read).
 std::string RecordingContentHash(const Recording& recording);
 
-// Detects the format of `path` (a directory): trailpatch (recording.json), tum (depth.txt),
-// pclzf (*_depth.pclzf), tiff (*_depth.tif[f]), pcd (*.pcd). Throws Error when none fits.
+// Detects the format of `path`: a file is a ROS bag (*.bag or starting with "#ROSBAG V2.0"); a
+// directory is trailpatch (recording.json), tum (depth.txt), pclzf (*_depth.pclzf), tiff
+// (*_depth.tif[f]) or pcd (*.pcd). Throws Error when none fits.
 std::string DetectRecordingFormat(const std::string& path);
 
 // Opens a recording. Throws Error naming the file and the problem.
@@ -122,5 +140,7 @@ std::unique_ptr<Recording> OpenPcdRecording(const std::string& path,
                                             const RecordingOptions& options);
 std::unique_ptr<Recording> OpenTiffRecording(const std::string& path,
                                              const RecordingOptions& options);
+std::unique_ptr<Recording> OpenRosbagRecording(const std::string& path,
+                                               const RecordingOptions& options);
 
 }  // namespace trailpatch
