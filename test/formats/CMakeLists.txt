@@ -13,3 +13,9 @@ target_include_directories(formats_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(formats_test PRIVATE ${PCL_LIBRARIES})
 target_compile_definitions(formats_test PRIVATE
   TRAILPATCH_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/test/fuzz/corpus")
+
+# ROS 1 bags: written with the real rosbag::Bag (both RealSense layouts, every depth encoding,
+# the bad inputs by hand) from a synthetic trail and walk, read back against their truth.
+trailpatch_add_test(rosbag_test
+  SRCS rosbag_test.cc
+  DEPS trailpatch_sensor trailpatch_synth RosbagStorage::RosbagStorage)

@@ -11,7 +11,11 @@
 //   w       = gyro - b + kp e
 //   R      <- R Exp(w dt)                                                (zero-order hold gyro)
 // with R = world_from_imu (its yaw is arbitrary: only gravity is observable, and only gravity is
-// used). Defaults kp = 0.5 /s (corner 0.08 Hz: a 1 Hz sway is attenuated ~13x), ki = 0.01 /s^2.
+// used). Defaults kp = 0.5 /s (corner 0.08 Hz: a 1 Hz sway is attenuated ~13x) and ki = 0.05 /s^2
+// (damping kp / (2 sqrt(ki)) = 1.1; a gyro bias is learnt in ~kp / ki = 10 s). Chosen on
+// rosbag_test's 10 s walk (0.2 deg/s gyro bias): kp 0.2-1 x ki 0-0.05 gave rms errors of
+// 0.43-0.74 deg, kp 0.5 / ki 0.05 the lowest; kp 1 lets the gait through (1.35 deg max), ki 0
+// leaves the bias (0.51 deg rms).
 //
 // Initial tilt: the first accelerometer reading is as wrong as any while walking, and kp = 0.5
 // takes ~2 s to forget it. Offline we can do better: the readings of the first `init_window_s`
@@ -28,7 +32,7 @@ namespace trailpatch {
 
 struct AttitudeFilterOptions {
   double kp = 0.5;             // [1/s] Proportional gain on the accelerometer's tilt error.
-  double ki = 0.01;            // [1/s^2] Integral gain (gyro bias).
+  double ki = 0.05;            // [1/s^2] Integral gain (gyro bias).
   double init_window_s = 1.0;  // [s] Accelerometer average for the initial tilt (>= 0).
   bool Check(std::string* why = nullptr) const;
 };

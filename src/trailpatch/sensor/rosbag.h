@@ -109,7 +109,9 @@ class RosbagWriter {
                const Intrinsics& intrinsics, double depth_scale_m,
                const Eigen::Quaterniond& cam_from_imu);
   ~RosbagWriter();
-  // Frames in time order. `raw` (integer depth) or `depth_m` (metres, NaN invalid) must be given.
+  // Frames in time order. `raw` (integer depth, in depth_scale_m units) or `depth_m` (metres, NaN
+  // invalid) must be given; 16-bit encodings copy `raw` when its unit is theirs, 32FC1 takes
+  // `depth_m` when given.
   void WriteFrame(double t_s, const RawDepthImage* raw, const DepthImage* depth_m,
                   const RgbImage* rgb);
   // IMU samples in the depth clock (IMU time - offset), in time order.

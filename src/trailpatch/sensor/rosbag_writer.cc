@@ -177,9 +177,12 @@ void RosbagWriter::WriteFrame(double t_s, const RawDepthImage* raw, const DepthI
   if (enc == "32FC1") {
     img.step = 4 * w;
     img.data.resize(4 * n);
+    // Metres exactly as RawToMetres makes them from integers, so 32FC1 is bit-exact too.
+    const float scale = static_cast<float>(m.scale);
     for (size_t p = 0; p < n; ++p) {
-      float z = depth_m ? depth_m->data[p] : kInvalidDepth;
-      if (!depth_m && raw->data[p] != 0) z = static_cast<float>(raw->data[p] * m.scale);
+      float z = kInvalidDepth;
+      if (depth_m) z = depth_m->data[p];
+      else if (raw->data[p] != 0) z = static_cast<float>(raw->data[p]) * scale;
       std::memcpy(img.data.data() + 4 * p, &z, 4);
     }
   } else {
@@ -321,7 +324,7 @@ RosbagWriteSummary WriteRosbag(const Recording& rec, const std::string& path,
       }
       const Frame& f = frames[k].frame;
       const bool raw = !f.depth_raw.empty() && f.depth_scale_m == scale;
-      writer.WriteFrame(f.timestamp_s, raw ? &f.depth_raw : nullptr, raw ? nullptr : &f.depth_m,
+      writer.WriteFrame(f.timestamp_s, raw ? &f.depth_raw : nullptr, &f.depth_m,
                         f.rgb.empty() ? nullptr : &f.rgb);
     }
   }
