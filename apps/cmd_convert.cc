@@ -14,6 +14,7 @@
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/parallel.h"
 #include "trailpatch/util/progress.h"
+#include "trailpatch/util/strings.h"
 
 namespace trailpatch {
 namespace {
@@ -24,7 +25,15 @@ int ConvertToRosbag(const Recording& rec, const ArgParser& args) {
   o.depth_encoding = args.Get("bag-depth-encoding");
   o.imu = args.Get("bag-imu");
   o.separate_imu_topics = args.Flag("bag-separate-imu");
-  o.time_base_s = args.GetDouble("bag-time-base");
+  if (args.Get("bag-time-base") == "auto") {
+    // A bag has one clock (the depth's): IMU times move by the offset; nothing may fall below 0.
+    double earliest = rec.size() ? rec.entry(0).timestamp_s : 0.0;
+    for (const ImuSample& s : rec.imu().samples())
+      earliest = std::min(earliest, s.t_s - rec.imu_time_offset_s());
+    o.time_base_s = earliest < 0 ? std::ceil(-earliest) : 0.0;
+  } else {
+    o.time_base_s = args.GetDouble("bag-time-base");
+  }
   o.compression = args.Get("bag-compression");
   const std::string out = args.Get("out");
   // Written beside and renamed into place, so a .bag that exists is complete.
@@ -46,6 +55,7 @@ int ConvertToRosbag(const Recording& rec, const ArgParser& args) {
   std::printf("converted %zu of %zu frames from %s (%s) to %s (ROS bag, %s layout, depth %s)\n",
               s.frames, rec.size(), rec.path().c_str(), rec.format().c_str(), out.c_str(),
               o.layout.c_str(), o.depth_encoding.c_str());
+  std::printf("time: stamps = recording time + %s s\n", FormatDouble(o.time_base_s).c_str());
   std::printf("imu: %zu messages (%s)", s.imu_messages, o.imu.c_str());
   if (s.imu_samples_dropped)
     std::printf(", %zu samples before ROS time 0 left out (see --bag-time-base)", s.imu_samples_dropped);
@@ -64,7 +74,9 @@ int RunConvert(int argc, char** argv) {
   args.AddOption("bag-depth-encoding", "--to rosbag: 16UC1 (mm), 32FC1 (m) or mono16", "16UC1");
   args.AddOption("bag-imu", "--to rosbag: IMU messages carry orientation, accel or accel_gyro", "accel_gyro");
   args.AddFlag("bag-separate-imu", "--to rosbag: accel and gyro on their own topics");
-  args.AddOption("bag-time-base", "--to rosbag: added to every stamp [s] (ROS time is >= 0)", "0");
+  args.AddOption("bag-time-base",
+                 "--to rosbag: added to every stamp [s] (ROS time is >= 0); auto: the smallest whole "
+                 "second that keeps every frame and IMU sample", "auto");
   args.AddOption("bag-compression", "--to rosbag: none, lz4 or bz2", "none");
   args.AddOption("threads", "threads (0 = all cores)", "0");
   args.AddOption("float-depth-scale", "metres per unit when the source depth is float", "0.001");

@@ -19,3 +19,9 @@ target_compile_definitions(formats_test PRIVATE
 trailpatch_add_test(rosbag_test
   SRCS rosbag_test.cc
   DEPS trailpatch_sensor trailpatch_synth RosbagStorage::RosbagStorage)
+
+# synth -> convert --to rosbag -> info / auto / human / convert through the CLI.
+trailpatch_add_test(rosbag_cli_test
+  SRCS rosbag_cli_test.cc
+  DEPS trailpatch_sensor)
+add_dependencies(rosbag_cli_test trailpatch)
