@@ -5,12 +5,22 @@
 // to OpenCV's (libpng) path as it was before png_codec.h: cv::imwrite level 1 file, cv::imdecode.
 // Single-threaded.
 //
+// rosbag16_frame/*: the same frame as 16UC1 sensor_msgs/Image messages in a 60-frame ROS bag
+// (uncompressed and lz4 chunks), one frame per iteration in turn: ours is OpenRecording(bag)->Read
+// (the message read from its chunk under the bag mutex, checked, to raw + metres), rosbag's is
+// its own rosbag::View iteration + MessageInstance::instantiate<sensor_msgs::Image>() (the
+// deserialised message only), and rosbag_metres the same + the raw copy and RawToMetres ours
+// does (like for like).
+//
 //   build/bench/bench_decode --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
 // After the table, "ratio" lines give the reference's (PCL's or OpenCV's) median time over ours
 // (> 1: we are faster). png16_variant/* decode the same frame encoded with every row filter and a
 // few zlib levels/strategies (counter size_kB): the measurements behind png_codec.h's defaults.
 #include <benchmark/benchmark.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/Image.h>
 #include <pcl/io/lzf.h>
 #include <pcl/io/lzf_image_io.h>
 #include <pcl/io/pcd_io.h>
@@ -31,6 +41,8 @@
 #include "trailpatch/sensor/pcd.h"
 #include "trailpatch/sensor/pclzf.h"
 #include "trailpatch/sensor/png_codec.h"
+#include "trailpatch/sensor/recording.h"
+#include "trailpatch/sensor/rosbag.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
 
@@ -48,6 +60,7 @@ struct Data {
   std::string png_opencv_bytes;
   std::string rgb_png_path;        // A real TUM 640x480 RGB PNG (written by OpenCV's defaults).
   std::string rgb_png_bytes;
+  std::string bag_path, bag_lz4_path;  // 60 frames of `raw` as 16UC1, uncompressed / lz4.
 };
 
 Data& GetData() {
@@ -280,6 +293,42 @@ void PcdFilePcl(benchmark::State& state) {
   }
 }
 
+// --- ROS bag ---------------------------------------------------------------------------------
+
+constexpr int kBagFrames = 60;
+
+void BagFrameOurs(benchmark::State& state, const std::string* path) {
+  RecordingOptions o;
+  o.imu_topic = "none";
+  o.rgb_topic = "none";
+  o.gravity_from_ground_plane = false;
+  const auto rec = OpenRecording(*path, o);
+  size_t i = 0;
+  for (auto _ : state) {
+    const Frame f = rec->Read(i++ % rec->size());
+    benchmark::DoNotOptimize(f.depth_m.data.data());
+  }
+}
+
+// metres: also what ours does after reading (raw copy + RawToMetres), for a like-for-like time.
+void BagFrameRosbag(benchmark::State& state, const std::string* path, bool metres) {
+  rosbag::Bag bag(*path, rosbag::bagmode::Read);
+  rosbag::View view(bag, rosbag::TopicQuery("/camera/depth/image_rect_raw"));
+  auto it = view.begin();
+  for (auto _ : state) {
+    if (it == view.end()) it = view.begin();
+    const auto msg = it->instantiate<sensor_msgs::Image>();
+    benchmark::DoNotOptimize(msg->data.data());
+    if (metres) {
+      RawDepthImage raw(msg->width, msg->height);
+      std::memcpy(raw.data.data(), msg->data.data(), raw.size() * 2);
+      const DepthImage z = RawToMetres(raw, 0.001);
+      benchmark::DoNotOptimize(z.data.data());
+    }
+    ++it;
+  }
+}
+
 // Console output plus "ratio" lines: PCL median / our median for each pair.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
@@ -301,7 +350,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
         {"png16_decode_opencv_file/opencv", "png16_decode_opencv_file/ours"},
         {"png16_encode/opencv", "png16_encode/ours"},
         {"rgb8_png_decode/opencv", "rgb8_png_decode/ours"},
-        {"pcd_file_to_cloud/pcl", "pcd_file_to_cloud/ours"}};
+        {"pcd_file_to_cloud/pcl", "pcd_file_to_cloud/ours"},
+        {"rosbag16_frame/rosbag", "rosbag16_frame/ours"},
+        {"rosbag16_frame/rosbag_metres", "rosbag16_frame/ours"},
+        {"rosbag16_lz4_frame/rosbag", "rosbag16_lz4_frame/ours"}};
     // Wall and CPU time: on a shared machine the wall time also counts other processes.
     for (const auto& [pcl_name, ours_name] : pairs) {
       const auto a = times_ms_.find(pcl_name), b = times_ms_.find(ours_name);
@@ -316,12 +368,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
                    b->second.wall, b->second.cpu);
     }
     for (const auto& [name, what] : {std::pair<const char*, const char*>{
-                                         "pclzf_bytes_to_cloud/ours", "PCLZF"},
-                                     {"png16_bytes_to_cloud/ours", "PNG"}}) {
+                                         "pclzf_bytes_to_cloud/ours", "PCLZF bytes -> metric organized cloud"},
+                                     {"png16_bytes_to_cloud/ours", "PNG   bytes -> metric organized cloud"},
+                                     {"rosbag16_frame/ours", "bag   16UC1 frame -> raw + metres"}}) {
       const auto ours = times_ms_.find(name);
       if (ours == times_ms_.end()) continue;
       std::fprintf(stdout,
-                   "target: %-5s bytes -> metric organized cloud <= 2 ms on one core: %.3f ms wall "
+                   "target: %s <= 2 ms on one core: %.3f ms wall "
                    "(%s), %.3f ms cpu (%s)\n",
                    what, ours->second.wall,
                    ours->second.wall <= 2.0 ? "met" : "NOT met: machine busy?", ours->second.cpu,
@@ -374,6 +427,21 @@ int main(int argc, char** argv) {
       tp::ThrowError(d.png_path, "PNG round trip is not exact");
     d.rgb_png_path = shared + "/tum-fr2-desk-pair/ch7/1.png";
     d.rgb_png_bytes = tp::ReadFileToString(d.rgb_png_path);
+    d.bag_path = (tmp / "depth16.bag").string();
+    d.bag_lz4_path = (tmp / "depth16_lz4.bag").string();
+    for (const std::string* path : {&d.bag_path, &d.bag_lz4_path}) {
+      tp::RosbagWriteOptions o;
+      o.compression = path == &d.bag_lz4_path ? "lz4" : "none";
+      o.time_base_s = 1;
+      tp::RosbagWriter w(*path, o, d.intrinsics, 0.001, Eigen::Quaterniond::Identity());
+      for (int i = 0; i < tp::kBagFrames; ++i) w.WriteFrame(i / 30.0, &raw, nullptr, nullptr);
+      w.Close();
+    }
+    tp::RecordingOptions ro;
+    ro.imu_topic = "none";
+    ro.gravity_from_ground_plane = false;
+    if (tp::OpenRecording(d.bag_path, ro)->Read(7).depth_raw.data != raw.data)
+      tp::ThrowError(d.bag_path, "bag round trip is not exact");
   } catch (const tp::Error& e) {
     std::fprintf(stderr, "bench_decode: %s\n", e.what());
     return 1;
@@ -432,6 +500,13 @@ int main(int argc, char** argv) {
   }
   ms(benchmark::RegisterBenchmark("pcd_file_to_cloud/ours", tp::PcdFileOurs));
   ms(benchmark::RegisterBenchmark("pcd_file_to_cloud/pcl", tp::PcdFilePcl));
+  ms(benchmark::RegisterBenchmark("rosbag16_frame/ours", tp::BagFrameOurs, &d.bag_path));
+  ms(benchmark::RegisterBenchmark("rosbag16_frame/rosbag", tp::BagFrameRosbag, &d.bag_path, false));
+  ms(benchmark::RegisterBenchmark("rosbag16_frame/rosbag_metres", tp::BagFrameRosbag, &d.bag_path,
+                                  true));
+  ms(benchmark::RegisterBenchmark("rosbag16_lz4_frame/ours", tp::BagFrameOurs, &d.bag_lz4_path));
+  ms(benchmark::RegisterBenchmark("rosbag16_lz4_frame/rosbag", tp::BagFrameRosbag, &d.bag_lz4_path,
+                                  false));
 
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -360,31 +360,12 @@ class RosbagRecording : public Recording {
 
  protected:
   void Decode(size_t i, Frame* frame) const override {
-    thread_local std::vector<uint8_t> bytes;
     const std::string where = depth_topic_ + " message " + std::to_string(depth_index_[i]);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);  // rosbag::Bag reads are not thread-safe.
-      try {
-        BufferStream s{&bytes};
-        depth_msgs_[i].write(s);
-      } catch (const std::exception& e) {
-        ThrowError(path_, 0, where, std::string("unreadable: ") + e.what());
-      }
-    }
-    DecodeDepth(bytes, where, frame);
+    DecodeDepth(*Instantiate(depth_msgs_[i], where), where, frame);
     if (rgb_of_[i] >= 0) {
       const size_t j = static_cast<size_t>(rgb_of_[i]);
       const std::string rgb_where = rgb_topic_ + " message " + std::to_string(j);
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        try {
-          BufferStream s{&bytes};
-          rgb_msgs_[j].write(s);
-        } catch (const std::exception& e) {
-          ThrowError(path_, 0, rgb_where, std::string("unreadable: ") + e.what());
-        }
-      }
-      DecodeRgb(bytes, rgb_where, frame);
+      DecodeRgb(*Instantiate(rgb_msgs_[j], rgb_where), rgb_where, frame);
     }
   }
 
@@ -410,8 +391,7 @@ class RosbagRecording : public Recording {
                                       std::to_string(size_t(m.step) * m.height) + " (step x height)");
   }
 
-  void DecodeDepth(const std::vector<uint8_t>& bytes, const std::string& where, Frame* f) const {
-    const sensor_msgs::Image m = Deserialise<sensor_msgs::Image>(bytes);
+  void DecodeDepth(const sensor_msgs::Image& m, const std::string& where, Frame* f) const {
     CheckImage(m, depth_encoding_, where);
     const int w = intrinsics_.width, h = intrinsics_.height;
     const bool swap = m.is_bigendian != 0;
@@ -436,8 +416,7 @@ class RosbagRecording : public Recording {
     }
   }
 
-  void DecodeRgb(const std::vector<uint8_t>& bytes, const std::string& where, Frame* f) const {
-    const sensor_msgs::Image m = Deserialise<sensor_msgs::Image>(bytes);
+  void DecodeRgb(const sensor_msgs::Image& m, const std::string& where, Frame* f) const {
     CheckImage(m, rgb_encoding_, where);
     const int bpp = BytesPerPixel(rgb_encoding_);
     const bool bgr = rgb_encoding_[0] == 'b';
@@ -446,6 +425,21 @@ class RosbagRecording : public Recording {
       const uint8_t* s = m.data.data() + bpp * p;
       f->rgb.data[p] = bgr ? Rgb8{s[2], s[1], s[0]} : Rgb8{s[0], s[1], s[2]};
     }
+  }
+
+  // Reads one Image from its chunk: a single copy, under the lock (rosbag::Bag's reads share one
+  // file position and chunk cache, so they are not thread-safe); the conversion runs outside it.
+  boost::shared_ptr<sensor_msgs::Image> Instantiate(const rosbag::MessageInstance& m,
+                                                    const std::string& where) const {
+    boost::shared_ptr<sensor_msgs::Image> msg;
+    try {
+      std::lock_guard<std::mutex> lock(mutex_);
+      msg = m.instantiate<sensor_msgs::Image>();
+    } catch (const std::exception& e) {
+      ThrowError(path_, 0, where, std::string("unreadable: ") + e.what());
+    }
+    if (!msg) ThrowError(path_, 0, where, "not a sensor_msgs/Image");
+    return msg;
   }
 
   std::vector<rosbag::MessageInstance> Messages(const std::string& topic) const {
