@@ -16,7 +16,7 @@ namespace trailpatch {
 
 int RunAuto(int argc, char** argv) {
   ArgParser args("auto", "--recording REC --out P.json [options]");
-  args.AddRequired("recording", "recording directory (any supported format)");
+  args.AddRequired("recording", "recording directory or ROS .bag (any supported format)");
   args.AddRequired("out", "output JSON (timings go to the same name with .timings.json)");
   AddPipelineOptions(&args, "pipeline options JSON (unknown keys are errors)");
   args.AddOption("thresholds", "thresholds JSON from `trailpatch thresholds` (phi_d, phi_g, kappa)");

@@ -8,6 +8,7 @@
 
 #include "test_util.h"
 #include "trailpatch/sensor/recording.h"
+#include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
@@ -161,6 +162,33 @@ TEST_F(RosbagCli, TopicOverridesAndOneLineErrors) {
                              &out),
             0);
   EXPECT_NE(out.find("does not match the recording " + bag), std::string::npos) << out;
+}
+
+TEST_F(RosbagCli, ImportValidateAndExperimentTakeTheBag) {
+  const std::string d = *dir_;
+  Run("export-csv " + d + "/trail/annotations/footsteps.json --out " + d + "/fs.csv");
+  std::string out;
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " import-csv " + d + "/fs.csv --recording " + d +
+                                 "/trail.bag --out " + d + "/fs_bag.json",
+                             &out),
+            0)
+      << out;
+  const Json a = ReadJsonFile(d + "/fs_bag.json");
+  EXPECT_EQ(a["recording"]["content_hash"], RecordingContentHash(*OpenRecording(d + "/trail.bag")));
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " validate-annotations " + d +
+                                 "/fs_bag.json --recording " + d + "/trail.bag",
+                             &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("0 errors"), std::string::npos) << out;
+  WriteFileAtomic(d + "/exp.json",
+                  "{\"name\": \"bag\", \"recordings\": [{\"name\": \"b\", \"recording\": "
+                  "\"trail.bag\", \"annotations\": \"fs_bag.json\"}], \"scene\": \"off\"}");
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " experiment " + d + "/exp.json --out " + d + "/exp",
+                             &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("experiment: 2 human patches"), std::string::npos) << out;
 }
 
 }  // namespace
