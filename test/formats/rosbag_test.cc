@@ -368,22 +368,23 @@ GravityErrors Errors(const WalkBag& w, const RecordingOptions& o) {
   return e;
 }
 
-TEST(RosbagGravity, OrientationWithinOneDegreeWhileWalking) {
+// One IMU variant, one layout: gravity within 1 deg of the truth, from the expected source.
+void ExpectWithinOneDegree(const std::string& imu, bool walking, const std::string& source) {
   RosbagWriteOptions o;
-  o.imu = "orientation";
-  const GravityErrors e = Errors(MakeWalkBag("orientation", o, true), {});
-  std::cout << "orientation: max " << e.max_deg << " deg, rms " << e.rms_deg << " deg\n";
-  EXPECT_EQ(e.source, "imu_orientation");
+  o.imu = imu;
+  const GravityErrors e = Errors(MakeWalkBag(imu, o, walking), {});
+  std::cout << imu << (walking ? ", walking" : ", still") << ": max " << e.max_deg << " deg, rms "
+            << e.rms_deg << " deg\n";
+  EXPECT_EQ(e.source, source);
   EXPECT_LT(e.max_deg, 1.0);
 }
 
+TEST(RosbagGravity, OrientationWithinOneDegreeWhileWalking) {
+  ExpectWithinOneDegree("orientation", true, "imu_orientation");
+}
+
 TEST(RosbagGravity, AccelerometerAloneWithinOneDegreeStandingStill) {
-  RosbagWriteOptions o;
-  o.imu = "accel";
-  const GravityErrors e = Errors(MakeWalkBag("accel", o, false), {});
-  std::cout << "accelerometer, still: max " << e.max_deg << " deg, rms " << e.rms_deg << " deg\n";
-  EXPECT_EQ(e.source, "accelerometer");
-  EXPECT_LT(e.max_deg, 1.0);
+  ExpectWithinOneDegree("accel", false, "accelerometer");
 }
 
 TEST(RosbagGravity, FilterBeatsTheAccelerometerWhileWalking) {
