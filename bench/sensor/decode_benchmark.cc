@@ -45,6 +45,7 @@
 #include "trailpatch/sensor/rosbag.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/parallel.h"
 
 namespace trailpatch {
 namespace {
@@ -310,6 +311,31 @@ void BagFrameOurs(benchmark::State& state, const std::string* path) {
   }
 }
 
+// All 60 frames with ParallelFor on `threads` threads: how far the bag mutex lets decoding scale.
+void BagFramesParallel(benchmark::State& state, const std::string* path, int threads) {
+  RecordingOptions o;
+  o.imu_topic = "none";
+  o.rgb_topic = "none";
+  o.gravity_from_ground_plane = false;
+  const auto rec = OpenRecording(*path, o);
+  for (auto _ : state) {
+    ParallelFor(rec->size(), threads, [&](size_t i) {
+      const Frame f = rec->Read(i);
+      benchmark::DoNotOptimize(f.depth_m.data.data());
+    });
+  }
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * rec->size()), benchmark::Counter::kIsRate);
+}
+
+// Opening: the index, and each depth message's header (the whole bag streamed once).
+void BagOpen(benchmark::State& state, const std::string* path) {
+  RecordingOptions o;
+  o.imu_topic = "none";
+  o.gravity_from_ground_plane = false;
+  for (auto _ : state) benchmark::DoNotOptimize(OpenRecording(*path, o)->size());
+}
+
 // metres: also what ours does after reading (raw copy + RawToMetres), for a like-for-like time.
 void BagFrameRosbag(benchmark::State& state, const std::string* path, bool metres) {
   rosbag::Bag bag(*path, rosbag::bagmode::Read);
@@ -504,6 +530,12 @@ int main(int argc, char** argv) {
   ms(benchmark::RegisterBenchmark("rosbag16_frame/rosbag", tp::BagFrameRosbag, &d.bag_path, false));
   ms(benchmark::RegisterBenchmark("rosbag16_frame/rosbag_metres", tp::BagFrameRosbag, &d.bag_path,
                                   true));
+  ms(benchmark::RegisterBenchmark("rosbag16_open_60_frames/ours", tp::BagOpen, &d.bag_path));
+  // Wall time: the worker threads' CPU is not the main thread's.
+  ms(benchmark::RegisterBenchmark("rosbag16_60_frames/threads:1", tp::BagFramesParallel, &d.bag_path, 1)
+         ->UseRealTime());
+  ms(benchmark::RegisterBenchmark("rosbag16_60_frames/threads:2", tp::BagFramesParallel, &d.bag_path, 2)
+         ->UseRealTime());
   ms(benchmark::RegisterBenchmark("rosbag16_lz4_frame/ours", tp::BagFrameOurs, &d.bag_lz4_path));
   ms(benchmark::RegisterBenchmark("rosbag16_lz4_frame/rosbag", tp::BagFrameRosbag, &d.bag_lz4_path,
                                   false));
