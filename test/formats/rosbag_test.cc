@@ -8,6 +8,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
 #include <std_msgs/Float32.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
 #include <cstring>
@@ -524,6 +525,40 @@ TEST(RosbagBadInput, ImuStampsGoingBackwardsAreNamedAndSkipped) {
   const Frame f = rec->Read(1);
   EXPECT_EQ(f.gravity_source, GravitySource::kAccelerometer);
   EXPECT_NEAR(f.gravity_in_cam.y(), 1.0, 1e-9);
+}
+
+TEST(RosbagBadInput, Tf1LeadingSlashesAndTfEdgesUsedBackwards) {
+  // tf1-era names ("/depth"), and an edge imu_link -> depth (parent imu_link) used inverted.
+  const std::string path = test::ScratchDir("rosbag_tf1") + "/tf1.bag";
+  const Eigen::Quaterniond imu_from_depth(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    tf2_msgs::TFMessage tf;
+    geometry_msgs::TransformStamped t;
+    t.header.frame_id = "/imu_link";
+    t.child_frame_id = "/depth";
+    t.transform.rotation.w = imu_from_depth.w();
+    t.transform.rotation.x = imu_from_depth.x();
+    t.transform.rotation.y = imu_from_depth.y();
+    t.transform.rotation.z = imu_from_depth.z();
+    tf.transforms.push_back(t);
+    bag.write("/tf", ros::Time(10), tf);
+    bag.write("/d/camera_info", ros::Time(10), InfoMsg());
+    bag.write("/d/image_raw", ros::Time(10), DepthMsg(0));
+    sensor_msgs::Imu m;
+    m.header.frame_id = "imu_link";
+    m.header.stamp = ros::Time(10);
+    m.orientation_covariance[0] = -1;
+    m.angular_velocity_covariance[0] = -1;
+    m.linear_acceleration.z = 9.81;
+    bag.write("/imu", ros::Time(10), m);
+  }
+  const auto rec = OpenRecording(path);
+  EXPECT_LT(rec->cam_from_imu().angularDistance(imu_from_depth.conjugate()), 1e-9);
+  EXPECT_EQ(rec->details()["imu_frames"][0]["to_depth"], "tf: imu_link -> depth");
+  // Gravity is the accelerometer's opposite, rotated into the depth frame.
+  EXPECT_LT((rec->Read(0).gravity_in_cam - imu_from_depth.conjugate() * Eigen::Vector3d(0, 0, -1)).norm(),
+            1e-9);
 }
 
 TEST(RosbagBadInput, TruncatedBagSaysHowToReindex) {

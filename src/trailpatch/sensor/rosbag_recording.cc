@@ -274,15 +274,20 @@ bool HasGyro(const sensor_msgs::Imu& m) {
 // (a camera's IMU mount is rigid; a moving /tf edge between them would be a different problem).
 class TfTree {
  public:
+  // tf1-era bags (e.g. the TUM RGB-D ones) write "/frame"; tf2 drops the leading slash.
+  static std::string Frame(const std::string& id) {
+    return !id.empty() && id[0] == '/' ? id.substr(1) : id;
+  }
   void Add(const geometry_msgs::TransformStamped& t, bool is_static) {
-    const auto key = std::make_pair(t.header.frame_id, t.child_frame_id);
+    const auto key = std::make_pair(Frame(t.header.frame_id), Frame(t.child_frame_id));
     if (edges_.count(key) && !(is_static && !static_.count(key))) return;
     edges_[key] = ToIsometry(t.transform);
     if (is_static) static_.insert(key);
   }
   // a_from_b through the tree, or false.
-  bool Lookup(const std::string& a, const std::string& b, Eigen::Isometry3d* a_from_b,
+  bool Lookup(const std::string& a_id, const std::string& b_id, Eigen::Isometry3d* a_from_b,
               std::string* chain) const {
+    const std::string a = Frame(a_id), b = Frame(b_id);
     if (a == b) {
       *a_from_b = Eigen::Isometry3d::Identity();
       *chain = a;
@@ -703,7 +708,8 @@ class RosbagRecording : public Recording {
     if (tf.Lookup(depth_frame_, imu_frame, &cam_from_imu, &chain)) {
       if (cam_from_imu.linear().isZero())
         ThrowError(path_, 0, "/tf_static", "zero rotation quaternion on the chain " + chain);
-      *how = imu_frame == depth_frame_ ? "same frame '" + imu_frame + "'" : "tf: " + chain;
+      *how = TfTree::Frame(imu_frame) == TfTree::Frame(depth_frame_) ? "same frame '" + imu_frame + "'"
+                                                                     : "tf: " + chain;
       return Eigen::Quaterniond(cam_from_imu.linear()).normalized();
     }
     ThrowError(path_, 0, imu_topic,
