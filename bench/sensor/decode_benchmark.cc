@@ -10,7 +10,9 @@
 // (the message read from its chunk under the bag mutex, checked, to raw + metres), rosbag's is
 // its own rosbag::View iteration + MessageInstance::instantiate<sensor_msgs::Image>() (the
 // deserialised message only), and rosbag_metres the same + the raw copy and RawToMetres ours
-// does (like for like).
+// does (like for like). rosbag16_open_60_frames, rosbag16_60_frames/threads:{1,2} and
+// threads:2_two_bags (a recording, hence a rosbag::Bag, per thread) measure opening and how far
+// decoding scales behind the bag mutex.
 //
 //   build/bench/bench_decode --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
@@ -328,6 +330,24 @@ void BagFramesParallel(benchmark::State& state, const std::string* path, int thr
       benchmark::Counter(static_cast<double>(state.iterations() * rec->size()), benchmark::Counter::kIsRate);
 }
 
+// The same with one recording (one rosbag::Bag) per thread: no shared mutex.
+void BagFramesTwoBags(benchmark::State& state, const std::string* path) {
+  RecordingOptions o;
+  o.imu_topic = "none";
+  o.rgb_topic = "none";
+  o.gravity_from_ground_plane = false;
+  const auto a = OpenRecording(*path, o), b = OpenRecording(*path, o);
+  for (auto _ : state) {
+    ParallelFor(2, 2, [&](size_t k) {
+      const Recording& rec = k == 0 ? *a : *b;
+      for (size_t i = k; i < rec.size(); i += 2) {
+        const Frame f = rec.Read(i);
+        benchmark::DoNotOptimize(f.depth_m.data.data());
+      }
+    });
+  }
+}
+
 // Opening: the index, and each depth message's header (the whole bag streamed once).
 void BagOpen(benchmark::State& state, const std::string* path) {
   RecordingOptions o;
@@ -535,6 +555,9 @@ int main(int argc, char** argv) {
   ms(benchmark::RegisterBenchmark("rosbag16_60_frames/threads:1", tp::BagFramesParallel, &d.bag_path, 1)
          ->UseRealTime());
   ms(benchmark::RegisterBenchmark("rosbag16_60_frames/threads:2", tp::BagFramesParallel, &d.bag_path, 2)
+         ->UseRealTime());
+  ms(benchmark::RegisterBenchmark("rosbag16_60_frames/threads:2_two_bags", tp::BagFramesTwoBags,
+                                  &d.bag_path)
          ->UseRealTime());
   ms(benchmark::RegisterBenchmark("rosbag16_lz4_frame/ours", tp::BagFrameOurs, &d.bag_lz4_path));
   ms(benchmark::RegisterBenchmark("rosbag16_lz4_frame/rosbag", tp::BagFrameRosbag, &d.bag_lz4_path,
