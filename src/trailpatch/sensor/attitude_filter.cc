@@ -24,11 +24,15 @@ bool AttitudeFilterOptions::Check(std::string* why) const {
   if (!(std::isfinite(ki) && ki >= 0)) return fail("imu_filter.ki must be >= 0 [1/s^2]");
   if (!(std::isfinite(init_window_s) && init_window_s >= 0))
     return fail("imu_filter.init_window_s must be >= 0 [s]");
+  if (!(reset_gap_s > 0)) return fail("imu_filter.reset_gap_s must be > 0 [s]");
   return true;
 }
 
-std::vector<ImuSample> MahonyAttitudeFilter(const std::vector<ImuSample>& in,
-                                            const AttitudeFilterOptions& o) {
+namespace {
+
+// One stretch without long gaps.
+std::vector<ImuSample> FilterStretch(const std::vector<ImuSample>& in,
+                                     const AttitudeFilterOptions& o) {
   size_t first = in.size();
   bool any_gyro = false;
   for (size_t i = 0; i < in.size(); ++i) {
@@ -75,6 +79,29 @@ std::vector<ImuSample> MahonyAttitudeFilter(const std::vector<ImuSample>& in,
     }
     return out;
   }
+}
+
+}  // namespace
+
+std::vector<ImuSample> MahonyAttitudeFilter(const std::vector<ImuSample>& in,
+                                            const AttitudeFilterOptions& o) {
+  bool accel = false, gyro = false;
+  for (const ImuSample& s : in) {
+    accel |= s.has_accel;
+    gyro |= s.has_gyro;
+  }
+  if (!accel || !gyro) return in;
+  std::vector<ImuSample> out, stretch;
+  for (size_t k = 0; k <= in.size(); ++k) {
+    if (k == in.size() || (k > 0 && in[k].t_s - in[k - 1].t_s > o.reset_gap_s)) {
+      // A stretch without both sensors is kept as it is: without orientations its frames get no
+      // gravity from this stream (GravityAt reads orientations once any sample has one).
+      for (const ImuSample& s : FilterStretch(stretch, o)) out.push_back(s);
+      stretch.clear();
+    }
+    if (k < in.size()) stretch.push_back(in[k]);
+  }
+  return out;
 }
 
 }  // namespace trailpatch

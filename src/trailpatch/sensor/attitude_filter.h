@@ -34,13 +34,17 @@ struct AttitudeFilterOptions {
   double kp = 0.5;             // [1/s] Proportional gain on the accelerometer's tilt error.
   double ki = 0.05;            // [1/s^2] Integral gain (gyro bias).
   double init_window_s = 1.0;  // [s] Accelerometer average for the initial tilt (>= 0).
+  // [s] A longer gap between samples restarts the filter (with a fresh initial tilt) instead of
+  // integrating a stale gyro reading across it.
+  double reset_gap_s = 0.1;
   bool Check(std::string* why = nullptr) const;
 };
 
 // `samples`: time-ordered (strictly increasing), each with accel and/or gyro. Returns the same
 // samples with has_orientation and world_from_imu set from the first accelerometer sample on
-// (earlier ones are dropped: there is no attitude before it). Needs at least one accelerometer
-// and one gyro sample; returns `samples` unchanged otherwise.
+// (earlier ones are dropped: there is no attitude before it), each stretch between gaps longer
+// than reset_gap_s filtered on its own. Needs at least one accelerometer and one gyro sample;
+// returns `samples` unchanged otherwise.
 std::vector<ImuSample> MahonyAttitudeFilter(const std::vector<ImuSample>& samples,
                                             const AttitudeFilterOptions& options = {});
 
