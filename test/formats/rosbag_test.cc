@@ -200,7 +200,9 @@ TEST_F(RosbagTrail, Realsense2Camera16UC1IsBitExact) {
   EXPECT_EQ(d["camera_info_topic"], "/camera/depth/camera_info");
   EXPECT_EQ(d["rgb_topic"], "/camera/color/image_raw");
   EXPECT_EQ(d["imu_topic"], "/camera/imu");
-  EXPECT_EQ(d["time_source"], "header.stamp");
+  // A CameraInfo with every image: the stamps come from it, the images are not read at open.
+  EXPECT_EQ(d["time_source"],
+            "header.stamp (read from /camera/depth/camera_info, sent with every image)");
   EXPECT_FALSE(d["distortion"]["non_zero"].get<bool>());
 }
 
@@ -225,6 +227,7 @@ TEST_F(RosbagTrail, ViewerMono16WithDepthUnitsIsBitExact) {
   EXPECT_EQ(rec->depth_scale_m(), 0.001);  // The float option as its shortest decimal.
   const Json d = rec->details();
   EXPECT_EQ(d["depth_topic"], "/device_0/sensor_0/Depth_0/image/data");
+  EXPECT_EQ(d["time_source"], "header.stamp");  // One CameraInfo: each image read for its stamp.
   EXPECT_EQ(d["imu_topic"], "/device_0/sensor_2/Accel_0/imu/data,/device_0/sensor_2/Gyro_0/imu/data");
   EXPECT_NE(d["imu_frames"][0]["to_depth"].get<std::string>().find("RealSense extrinsics"),
             std::string::npos);
@@ -468,6 +471,31 @@ TEST(RosbagBadInput, BadImagesAreReportedAndTheRestIsRead) {
         << r.error;
     EXPECT_NE(r.error.find(b.what), std::string::npos) << r.error;
   }
+}
+
+TEST(RosbagBadInput, ImageStampOtherThanItsCameraInfosIsABadFrame) {
+  const std::string path = test::ScratchDir("rosbag_bad_stamp") + "/stamp.bag";
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    for (int i = 0; i < 3; ++i) {
+      sensor_msgs::Image m = DepthMsg(i);
+      sensor_msgs::CameraInfo k = InfoMsg();
+      k.header.stamp = m.header.stamp;
+      if (i == 1) m.header.stamp = ros::Time(99);
+      bag.write("/d/camera_info", k.header.stamp, k);
+      bag.write("/d/image_raw", k.header.stamp, m);
+    }
+  }
+  const auto rec = OpenRecording(path);
+  EXPECT_NEAR(rec->entry(1).timestamp_s, 10.1, 1e-9);
+  EXPECT_TRUE(rec->TryRead(0).ok);
+  EXPECT_TRUE(rec->TryRead(2).ok);
+  const FrameReadResult r = rec->TryRead(1);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find(path + ": /d/image_raw message 1: header stamp 99 differs from its "
+                                "CameraInfo's 10.1"),
+            std::string::npos)
+      << r.error;
 }
 
 TEST(RosbagBadInput, CameraInfoOfAnotherSize) {

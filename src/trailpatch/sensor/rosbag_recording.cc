@@ -366,11 +366,11 @@ class RosbagRecording : public Recording {
  protected:
   void Decode(size_t i, Frame* frame) const override {
     const std::string where = depth_topic_ + " message " + std::to_string(depth_index_[i]);
-    DecodeDepth(*Instantiate(depth_msgs_[i], where), where, frame);
+    DecodeDepth(*Instantiate(depth_msgs_[i], where), where, i, frame);
     if (rgb_of_[i] >= 0) {
       const size_t j = static_cast<size_t>(rgb_of_[i]);
       const std::string rgb_where = rgb_topic_ + " message " + std::to_string(j);
-      DecodeRgb(*Instantiate(rgb_msgs_[j], rgb_where), rgb_where, frame);
+      DecodeRgb(*Instantiate(rgb_msgs_[j], rgb_where), rgb_where, j, frame);
     }
   }
 
@@ -396,8 +396,13 @@ class RosbagRecording : public Recording {
                                       std::to_string(size_t(m.step) * m.height) + " (step x height)");
   }
 
-  void DecodeDepth(const sensor_msgs::Image& m, const std::string& where, Frame* f) const {
+  void DecodeDepth(const sensor_msgs::Image& m, const std::string& where, size_t i,
+                   Frame* f) const {
     CheckImage(m, depth_encoding_, where);
+    if (stamps_from_info_ && m.header.stamp != depth_stamp_[i])
+      ThrowError(path_, 0, where, "header stamp " + FormatDouble(ToSeconds(m.header.stamp)) +
+                                      " differs from its CameraInfo's " +
+                                      FormatDouble(ToSeconds(depth_stamp_[i])));
     const int w = intrinsics_.width, h = intrinsics_.height;
     const bool swap = m.is_bigendian != 0;
     if (depth_encoding_ == "32FC1") {
@@ -421,8 +426,13 @@ class RosbagRecording : public Recording {
     }
   }
 
-  void DecodeRgb(const sensor_msgs::Image& m, const std::string& where, Frame* f) const {
+  void DecodeRgb(const sensor_msgs::Image& m, const std::string& where, size_t j,
+                 Frame* f) const {
     CheckImage(m, rgb_encoding_, where);
+    if (rgb_stamps_from_info_ && m.header.stamp != rgb_stamp_[j])
+      ThrowError(path_, 0, where, "header stamp " + FormatDouble(ToSeconds(m.header.stamp)) +
+                                      " differs from its CameraInfo's " +
+                                      FormatDouble(ToSeconds(rgb_stamp_[j])));
     const int bpp = BytesPerPixel(rgb_encoding_);
     const bool bgr = rgb_encoding_[0] == 'b';
     f->rgb = RgbImage(intrinsics_.width, intrinsics_.height);
@@ -453,6 +463,38 @@ class RosbagRecording : public Recording {
     out.reserve(view.size());
     for (const rosbag::MessageInstance& m : view) out.push_back(m);
     return out;
+  }
+
+  // Header stamps of `msgs` (messages of an image topic). realsense2_camera and image_transport's
+  // camera publishers send a CameraInfo with every image, same header, same record time: when
+  // `info_topic` has exactly that, its small messages give the stamps and the images (megabytes
+  // each) are not read at open. Decode then checks each image's stamp against it. Otherwise every
+  // image is read once (streamed) for its header.
+  std::vector<ros::Time> HeaderStamps(const std::vector<rosbag::MessageInstance>& msgs,
+                                      const std::string& info_topic, bool* from_info) const {
+    std::vector<ros::Time> stamps(msgs.size());
+    *from_info = false;
+    if (!info_topic.empty()) {
+      const auto infos = Messages(info_topic);
+      bool same = infos.size() == msgs.size();
+      for (size_t i = 0; same && i < msgs.size(); ++i) same = infos[i].getTime() == msgs[i].getTime();
+      if (same) {
+        for (size_t i = 0; i < msgs.size(); ++i) {
+          const auto k = infos[i].instantiate<sensor_msgs::CameraInfo>();
+          if (!k) return HeaderStamps(msgs, "", from_info);
+          stamps[i] = k->header.stamp;
+        }
+        *from_info = true;
+        return stamps;
+      }
+    }
+    std::vector<uint8_t> bytes;
+    for (size_t i = 0; i < msgs.size(); ++i) {
+      BufferStream s{&bytes};
+      msgs[i].write(s);
+      stamps[i] = Deserialise<std_msgs::Header>(bytes).stamp;
+    }
+    return stamps;
   }
 
   void Warn(const std::string& message) {
@@ -560,19 +602,20 @@ class RosbagRecording : public Recording {
     sensor_ = "ROS bag (" + depth_topic_ + ", " + depth_encoding_ + ")";
 
     // Depth and colour messages: index entries and header stamps.
-    std::vector<uint8_t> bytes;
     depth_msgs_ = Messages(depth_topic_);
+    const std::vector<ros::Time> header_stamps =
+        HeaderStamps(depth_msgs_, choice.camera_info, &stamps_from_info_);
     std::vector<double> stamps(depth_msgs_.size()), bag_times(depth_msgs_.size());
     bool any_stamp = false;
     for (size_t i = 0; i < depth_msgs_.size(); ++i) {
-      BufferStream s{&bytes};
-      depth_msgs_[i].write(s);
-      const std_msgs::Header h = Deserialise<std_msgs::Header>(bytes);
-      stamps[i] = ToSeconds(h.stamp);
+      stamps[i] = ToSeconds(header_stamps[i]);
       bag_times[i] = ToSeconds(depth_msgs_[i].getTime());
-      any_stamp |= !h.stamp.isZero();
+      any_stamp |= !header_stamps[i].isZero();
     }
-    time_source_ = any_stamp ? "header.stamp" : "bag record time (every header stamp is zero)";
+    time_source_ = !any_stamp          ? "bag record time (every header stamp is zero)"
+                   : stamps_from_info_ ? "header.stamp (read from " + choice.camera_info +
+                                             ", sent with every image)"
+                                       : "header.stamp";
     if (!any_stamp) {
       stamps = bag_times;
       Warn(path_ + ": " + depth_topic_ + ": every header stamp is zero; using the bag record time");
@@ -590,6 +633,7 @@ class RosbagRecording : public Recording {
       e.depth_file = path_ + ":" + depth_topic_ + "#" + std::to_string(i);
       frames_.push_back(e);
       depth_index_.push_back(i);
+      depth_stamp_.push_back(header_stamps[i]);
     }
     {
       std::vector<rosbag::MessageInstance> kept;
@@ -606,12 +650,12 @@ class RosbagRecording : public Recording {
       rgb_encoding_ = rgb_info->encoding;
       rgb_msgs_ = Messages(rgb_topic_);
       std::vector<double> rgb_t(rgb_msgs_.size());
-      for (size_t j = 0; j < rgb_msgs_.size(); ++j) {
-        BufferStream s{&bytes};
-        rgb_msgs_[j].write(s);
-        const std_msgs::Header h = Deserialise<std_msgs::Header>(bytes);
-        rgb_t[j] = any_stamp ? ToSeconds(h.stamp) : ToSeconds(rgb_msgs_[j].getTime());
-      }
+      const std::string rgb_info_topic = Namespace(rgb_topic_) + "/camera_info";
+      const std::vector<ros::Time> rgb_stamps = HeaderStamps(
+          rgb_msgs_, HasTopic(topics, rgb_info_topic) ? rgb_info_topic : "", &rgb_stamps_from_info_);
+      for (size_t j = 0; j < rgb_msgs_.size(); ++j)
+        rgb_t[j] = any_stamp ? ToSeconds(rgb_stamps[j]) : ToSeconds(rgb_msgs_[j].getTime());
+      if (rgb_stamps_from_info_) rgb_stamp_.assign(rgb_stamps.begin(), rgb_stamps.end());
       // Nearest stamp per frame (as TUM's associate.py), over the stamps sorted once.
       std::vector<size_t> order(rgb_t.size());
       for (size_t j = 0; j < order.size(); ++j) order[j] = j;
@@ -836,6 +880,9 @@ class RosbagRecording : public Recording {
   std::vector<std::string> imu_topics_, warnings_;
   std::vector<rosbag::MessageInstance> depth_msgs_, rgb_msgs_;
   std::vector<size_t> depth_index_;  // Message index within the depth topic, per frame.
+  // Stamps taken from the per-image CameraInfo (HeaderStamps), checked when a frame is decoded.
+  bool stamps_from_info_ = false, rgb_stamps_from_info_ = false;
+  std::vector<ros::Time> depth_stamp_, rgb_stamp_;
   std::vector<long> rgb_of_;         // Colour message per frame, -1 for none.
   Json details_ = Json::object();
   std::string content_hash_;
