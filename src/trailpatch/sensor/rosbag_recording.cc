@@ -375,9 +375,14 @@ class RosbagRecording : public Recording {
   }
 
  private:
-  // Checks an Image against what the topic promised; throws naming the message.
+  // Checks an Image against what the topic promised (and, when the frame's stamp came from its
+  // CameraInfo, against that stamp); throws naming the message.
   void CheckImage(const sensor_msgs::Image& m, const std::string& encoding,
-                  const std::string& where) const {
+                  const std::string& where, const ros::Time* stamp) const {
+    if (stamp && m.header.stamp != *stamp)
+      ThrowError(path_, 0, where, "header stamp " + FormatDouble(ToSeconds(m.header.stamp)) +
+                                      " differs from its CameraInfo's " +
+                                      FormatDouble(ToSeconds(*stamp)));
     if (m.encoding != encoding)
       ThrowError(path_, 0, where, "encoding " + m.encoding + ", expected " + encoding +
                                       " (as the topic's first message)");
@@ -398,11 +403,7 @@ class RosbagRecording : public Recording {
 
   void DecodeDepth(const sensor_msgs::Image& m, const std::string& where, size_t i,
                    Frame* f) const {
-    CheckImage(m, depth_encoding_, where);
-    if (stamps_from_info_ && m.header.stamp != depth_stamp_[i])
-      ThrowError(path_, 0, where, "header stamp " + FormatDouble(ToSeconds(m.header.stamp)) +
-                                      " differs from its CameraInfo's " +
-                                      FormatDouble(ToSeconds(depth_stamp_[i])));
+    CheckImage(m, depth_encoding_, where, stamps_from_info_ ? &depth_stamp_[i] : nullptr);
     const int w = intrinsics_.width, h = intrinsics_.height;
     const bool swap = m.is_bigendian != 0;
     if (depth_encoding_ == "32FC1") {
@@ -428,11 +429,7 @@ class RosbagRecording : public Recording {
 
   void DecodeRgb(const sensor_msgs::Image& m, const std::string& where, size_t j,
                  Frame* f) const {
-    CheckImage(m, rgb_encoding_, where);
-    if (rgb_stamps_from_info_ && m.header.stamp != rgb_stamp_[j])
-      ThrowError(path_, 0, where, "header stamp " + FormatDouble(ToSeconds(m.header.stamp)) +
-                                      " differs from its CameraInfo's " +
-                                      FormatDouble(ToSeconds(rgb_stamp_[j])));
+    CheckImage(m, rgb_encoding_, where, rgb_stamps_from_info_ ? &rgb_stamp_[j] : nullptr);
     const int bpp = BytesPerPixel(rgb_encoding_);
     const bool bgr = rgb_encoding_[0] == 'b';
     f->rgb = RgbImage(intrinsics_.width, intrinsics_.height);
