@@ -28,6 +28,15 @@ Patch PatchFromJson(const JsonReader& j);
 // A failed fit keeps every key (its patch fields are the zeros of PatchFit).
 Json PatchFitToJson(const PatchFit& fit, bool with_covariance);
 
+// The fit options a pipeline config's "fit" object holds (README "pipeline config"):
+// curvature_tolerance_per_m, boundary_probability, center (CenterModeName),
+// max_center_offset_ratio, ray_kernel_m, surface_order, max_iterations, step_tolerance,
+// cost_tolerance, gradient_tolerance, weighted, compute_covariance, depth_jump_min_gap_m,
+// depth_jump_gap_fraction, coverage_cells_per_axis, coverage_min_points_per_cell.
+Json FitOptionsToJson(const FitOptions& options);
+// Overrides the fields present in `j`; unknown keys are errors naming the key. Does not Check.
+void UpdateFitOptionsFromJson(const JsonReader& j, FitOptions* options);
+
 // 8 little-endian IEEE float32 values: kx, ky, rx, ry, rz, cx, cy, cz.
 using PackedPatch = std::array<uint8_t, 32>;
 PackedPatch PackPatch(const Patch& patch);

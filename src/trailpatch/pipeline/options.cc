@@ -2,30 +2,10 @@
 
 #include <cmath>
 
+#include "trailpatch/patch/serialize.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
-namespace {
-
-// Field readers: update *v when `key` is present, with the field named in any error.
-void Get(const JsonReader& j, const char* key, double* v) {
-  if (j.Has(key)) *v = j[key].Number();
-}
-void Get(const JsonReader& j, const char* key, int* v) {
-  if (j.Has(key)) *v = static_cast<int>(j[key].Integer());
-}
-void Get(const JsonReader& j, const char* key, uint64_t* v) {
-  if (!j.Has(key)) return;
-  const long long x = j[key].Integer();
-  if (x < 0) j[key].Fail("expected a non-negative integer");
-  *v = static_cast<uint64_t>(x);
-}
-void Get(const JsonReader& j, const char* key, bool* v) {
-  if (j.Has(key)) *v = j[key].Bool();
-}
-
-}  // namespace
-
 bool PipelineOptions::IsProfile(const std::string& name) {
   return name == "accurate" || name == "paper";
 }
@@ -66,7 +46,6 @@ Json PipelineOptions::ToJson() const {
   const auto& fx = saliency.fixation;
   const auto& n = saliency.normals;
   const auto& h = neighbourhood;
-  const auto& f = fit;
   const auto& v = validation;
   return Json{
       {"profile", profile},
@@ -92,23 +71,7 @@ Json PipelineOptions::ToJson() const {
         {"max_gap_px", h.max_gap_px},
         {"max_half_window_px", h.max_half_window_px},
         {"max_trials_per_point", h.max_trials_per_point}}},
-      {"fit",
-       {{"curvature_tolerance_per_m", f.curvature_tolerance_per_m},
-        {"boundary_probability", f.boundary_probability},
-        {"center", CenterModeName(f.center)},
-        {"max_center_offset_ratio", f.max_center_offset_ratio},
-        {"ray_kernel_m", f.ray_kernel_m},
-        {"surface_order", f.surface_order},
-        {"max_iterations", f.max_iterations},
-        {"step_tolerance", f.step_tolerance},
-        {"cost_tolerance", f.cost_tolerance},
-        {"gradient_tolerance", f.gradient_tolerance},
-        {"weighted", f.weighted},
-        {"compute_covariance", f.compute_covariance},
-        {"depth_jump_min_gap_m", f.depth_jump_min_gap_m},
-        {"depth_jump_gap_fraction", f.depth_jump_gap_fraction},
-        {"coverage_cells_per_axis", f.coverage_cells_per_axis},
-        {"coverage_min_points_per_cell", f.coverage_min_points_per_cell}}},
+      {"fit", FitOptionsToJson(fit)},
       {"validation",
        {{"min_curvature_per_m", v.min_curvature_per_m},
         {"max_curvature_per_m", v.max_curvature_per_m},
@@ -129,93 +92,66 @@ void PipelineOptions::UpdateFromJson(const JsonReader& j) {
   }
   if (j.Has("patch_cloud") && !ParsePatchCloud(j["patch_cloud"].String(), &patch_cloud))
     j["patch_cloud"].Fail("expected filtered or raw");
-  Get(j, "patch_smoothing_px", &patch_smoothing_px);
+  GetIfPresent(j, "patch_smoothing_px", &patch_smoothing_px);
   if (j.Has("bilateral")) {
     const JsonReader b = j["bilateral"];
     b.RejectUnknownKeys({"sigma_s_px", "sigma_r_m"});
-    Get(b, "sigma_s_px", &preprocess.bilateral.sigma_s_px);
-    Get(b, "sigma_r_m", &preprocess.bilateral.sigma_r_m);
+    GetIfPresent(b, "sigma_s_px", &preprocess.bilateral.sigma_s_px);
+    GetIfPresent(b, "sigma_r_m", &preprocess.bilateral.sigma_r_m);
   }
   if (j.Has("downsample")) {
     const JsonReader d = j["downsample"];
     d.RejectUnknownKeys({"factor"});
-    Get(d, "factor", &preprocess.downsample.factor);
+    GetIfPresent(d, "factor", &preprocess.downsample.factor);
     saliency.downsample_factor = preprocess.downsample.factor;
   }
   if (j.Has("fixation")) {
     const JsonReader f = j["fixation"];
     f.RejectUnknownKeys({"l_d_m", "l_f_m", "roi_radius_m"});
-    Get(f, "l_d_m", &saliency.fixation.l_d_m);
-    Get(f, "l_f_m", &saliency.fixation.l_f_m);
-    Get(f, "roi_radius_m", &saliency.fixation.roi_radius_m);
+    GetIfPresent(f, "l_d_m", &saliency.fixation.l_d_m);
+    GetIfPresent(f, "l_f_m", &saliency.fixation.l_f_m);
+    GetIfPresent(f, "roi_radius_m", &saliency.fixation.roi_radius_m);
   }
   if (j.Has("normals")) {
     const JsonReader n = j["normals"];
     n.RejectUnknownKeys({"radius_m", "focal_px", "min_valid_fraction", "min_valid_points",
                          "min_half_window_px"});
     auto& o = saliency.normals;
-    Get(n, "radius_m", &o.radius_m);
-    Get(n, "focal_px", &o.focal_px);
-    Get(n, "min_valid_fraction", &o.min_valid_fraction);
-    Get(n, "min_valid_points", &o.min_valid_points);
-    Get(n, "min_half_window_px", &o.min_half_window_px);
+    GetIfPresent(n, "radius_m", &o.radius_m);
+    GetIfPresent(n, "focal_px", &o.focal_px);
+    GetIfPresent(n, "min_valid_fraction", &o.min_valid_fraction);
+    GetIfPresent(n, "min_valid_points", &o.min_valid_points);
+    GetIfPresent(n, "min_half_window_px", &o.min_half_window_px);
   }
-  Get(j, "don_max_deg", &saliency.don_max_deg);
-  Get(j, "dong_max_deg", &saliency.dong_max_deg);
-  Get(j, "max_seeds", &max_seeds);
+  GetIfPresent(j, "don_max_deg", &saliency.don_max_deg);
+  GetIfPresent(j, "dong_max_deg", &saliency.dong_max_deg);
+  GetIfPresent(j, "max_seeds", &max_seeds);
   if (j.Has("neighbourhood")) {
     const JsonReader h = j["neighbourhood"];
     h.RejectUnknownKeys({"radius_m", "max_points", "min_edge_m", "edge_footprints", "max_gap_px",
                          "max_half_window_px", "max_trials_per_point"});
     auto& o = neighbourhood;
-    Get(h, "radius_m", &o.radius_m);
-    Get(h, "max_points", &o.max_points);
-    Get(h, "min_edge_m", &o.min_edge_m);
-    Get(h, "edge_footprints", &o.edge_footprints);
-    Get(h, "max_gap_px", &o.max_gap_px);
-    Get(h, "max_half_window_px", &o.max_half_window_px);
-    Get(h, "max_trials_per_point", &o.max_trials_per_point);
+    GetIfPresent(h, "radius_m", &o.radius_m);
+    GetIfPresent(h, "max_points", &o.max_points);
+    GetIfPresent(h, "min_edge_m", &o.min_edge_m);
+    GetIfPresent(h, "edge_footprints", &o.edge_footprints);
+    GetIfPresent(h, "max_gap_px", &o.max_gap_px);
+    GetIfPresent(h, "max_half_window_px", &o.max_half_window_px);
+    GetIfPresent(h, "max_trials_per_point", &o.max_trials_per_point);
   }
-  if (j.Has("fit")) {
-    const JsonReader f = j["fit"];
-    f.RejectUnknownKeys({"curvature_tolerance_per_m", "boundary_probability", "center",
-                         "max_center_offset_ratio", "ray_kernel_m", "surface_order",
-                         "max_iterations",
-                         "step_tolerance",
-                         "cost_tolerance", "gradient_tolerance", "weighted", "compute_covariance",
-                         "depth_jump_min_gap_m", "depth_jump_gap_fraction",
-                         "coverage_cells_per_axis", "coverage_min_points_per_cell"});
-    auto& o = fit;
-    Get(f, "curvature_tolerance_per_m", &o.curvature_tolerance_per_m);
-    Get(f, "boundary_probability", &o.boundary_probability);
-    if (f.Has("center") && !ParseCenterMode(f["center"].String(), &o.center))
-      f["center"].Fail("expected auto, free, centroid_line or ray");
-    Get(f, "max_center_offset_ratio", &o.max_center_offset_ratio);
-    Get(f, "ray_kernel_m", &o.ray_kernel_m);
-    Get(f, "surface_order", &o.surface_order);
-    Get(f, "max_iterations", &o.max_iterations);
-    Get(f, "step_tolerance", &o.step_tolerance);
-    Get(f, "cost_tolerance", &o.cost_tolerance);
-    Get(f, "gradient_tolerance", &o.gradient_tolerance);
-    Get(f, "weighted", &o.weighted);
-    Get(f, "compute_covariance", &o.compute_covariance);
-    Get(f, "depth_jump_min_gap_m", &o.depth_jump_min_gap_m);
-    Get(f, "depth_jump_gap_fraction", &o.depth_jump_gap_fraction);
-    Get(f, "coverage_cells_per_axis", &o.coverage_cells_per_axis);
-    Get(f, "coverage_min_points_per_cell", &o.coverage_min_points_per_cell);
-  }
+  if (j.Has("fit")) UpdateFitOptionsFromJson(j["fit"], &fit);
   if (j.Has("validation")) {
     const JsonReader v = j["validation"];
     v.RejectUnknownKeys({"min_curvature_per_m", "max_curvature_per_m", "max_residual_rms_m",
                          "check_coverage", "min_coverage"});
     auto& o = validation;
-    Get(v, "min_curvature_per_m", &o.min_curvature_per_m);
-    Get(v, "max_curvature_per_m", &o.max_curvature_per_m);
-    Get(v, "max_residual_rms_m", &o.max_residual_rms_m);
-    Get(v, "check_coverage", &o.check_coverage);
-    Get(v, "min_coverage", &o.min_coverage);
+    GetIfPresent(v, "min_curvature_per_m", &o.min_curvature_per_m);
+    GetIfPresent(v, "max_curvature_per_m", &o.max_curvature_per_m);
+    GetIfPresent(v, "max_residual_rms_m", &o.max_residual_rms_m);
+    GetIfPresent(v, "check_coverage", &o.check_coverage);
+    GetIfPresent(v, "min_coverage", &o.min_coverage);
   }
-  Get(j, "seed", &seed);
+  GetIfPresent(j, "seed", &seed);
   std::string why;
   if (!Check(&why)) j.Fail(why);
 }

@@ -118,4 +118,20 @@ void JsonReader::RejectUnknownKeys(const std::vector<std::string>& allowed) cons
   }
 }
 
+void GetIfPresent(const JsonReader& j, const char* key, double* v) {
+  if (j.Has(key)) *v = j[key].Number();
+}
+void GetIfPresent(const JsonReader& j, const char* key, int* v) {
+  if (j.Has(key)) *v = static_cast<int>(j[key].Integer());
+}
+void GetIfPresent(const JsonReader& j, const char* key, uint64_t* v) {
+  if (!j.Has(key)) return;
+  const long long x = j[key].Integer();
+  if (x < 0) j[key].Fail("expected a non-negative integer");
+  *v = static_cast<uint64_t>(x);
+}
+void GetIfPresent(const JsonReader& j, const char* key, bool* v) {
+  if (j.Has(key)) *v = j[key].Bool();
+}
+
 }  // namespace trailpatch

@@ -55,4 +55,11 @@ class JsonReader {
   std::string field_;
 };
 
+// Option readers: set *v from `key` when the object has it (errors name the field); a uint64_t
+// must be non-negative.
+void GetIfPresent(const JsonReader& j, const char* key, double* v);
+void GetIfPresent(const JsonReader& j, const char* key, int* v);
+void GetIfPresent(const JsonReader& j, const char* key, uint64_t* v);
+void GetIfPresent(const JsonReader& j, const char* key, bool* v);
+
 }  // namespace trailpatch
