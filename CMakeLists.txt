@@ -18,6 +18,7 @@ set_property(GLOBAL PROPERTY GLOBAL_DEPENDS_NO_CYCLES ON)
 option(TRAILPATCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TRAILPATCH_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(TRAILPATCH_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(TRAILPATCH_BUILD_PYTHON "Build the Python module (pybind11) into build/python/trailpatch" ON)
 option(TRAILPATCH_NATIVE "Tune for the build machine (-march=native)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
@@ -35,6 +36,10 @@ set(TRAILPATCH_SHARED_DATASETS "${PROJECT_SOURCE_DIR}/../shared/datasets"
 
 add_subdirectory(src/trailpatch)
 add_subdirectory(apps)
+
+if(TRAILPATCH_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(TRAILPATCH_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,234 @@
+// The patch fit (paper Sec. II, Steps 1-12) and its validation (Steps 13-15) on N x 3 points.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <optional>
+#include <vector>
+
+#include "bindings.h"
+#include "py_json.h"
+#include "trailpatch/patch/fit.h"
+#include "trailpatch/patch/serialize.h"
+#include "trailpatch/util/error.h"
+
+namespace py = pybind11;
+
+namespace trailpatch::python {
+namespace {
+
+using PointArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+CenterMode CenterFromName(const std::string& where, const std::string& name) {
+  CenterMode mode;
+  if (!ParseCenterMode(name, &mode))
+    ThrowError(where, 0, "center", "expected auto, free, centroid_line or ray, got '" + name + "'");
+  return mode;
+}
+
+FitOptions FitOptionsFromDict(const py::dict& fields) {
+  FitOptions o;
+  const Json j = ToJson(fields, "");
+  UpdateFitOptionsFromJson(JsonReader(j, "FitOptions"), &o);
+  return o;
+}
+
+void CheckOrThrow(const FitOptions& o, const std::string& where) {
+  std::string why;
+  if (!o.Check(&why)) ThrowError(where, 0, "options", why);
+}
+
+}  // namespace
+
+void BindFit(py::module_& m) {
+  py::class_<KinectNoiseModel>(m, "KinectNoiseModel",
+                               "Kinect point covariances (weighted fit, covariance): axial "
+                               "sigma = axial_base_m + axial_quadratic_per_m (z - axial_offset_m)^2, "
+                               "lateral sigma = lateral_px z / focal_px.")
+      .def(py::init<>())
+      .def_readwrite("axial_base_m", &KinectNoiseModel::axial_base_m)
+      .def_readwrite("axial_quadratic_per_m", &KinectNoiseModel::axial_quadratic_per_m)
+      .def_readwrite("axial_offset_m", &KinectNoiseModel::axial_offset_m)
+      .def_readwrite("lateral_px", &KinectNoiseModel::lateral_px)
+      .def_readwrite("focal_px", &KinectNoiseModel::focal_px);
+
+  py::class_<FitOptions>(m, "FitOptions", R"doc(
+Every option of the patch fit (patch/fit.h documents each field, its unit and default).
+FitOptions(**fields) takes the keys of a pipeline config's "fit" object (to_dict() gives them)
+and validates them as the config reader does; FitOptions.accurate() is the accurate profile's
+fit; every field is also an attribute. check() raises trailpatch.Error for invalid values.)doc")
+      .def(py::init([](py::kwargs fields) { return FitOptionsFromDict(fields); }))
+      .def_static("accurate", &AccurateFitOptions,
+                  "The accurate profile's fit: vertex on the ray, quartic jet, 3 cm kernel.")
+      .def_static(
+          "from_json",
+          [](const std::string& path) {
+            const Json j = ReadJsonFile(path);
+            const JsonReader r(j, path);
+            FitOptions o;
+            UpdateFitOptionsFromJson(r, &o);
+            std::string why;
+            if (!o.Check(&why)) r.Fail(why);
+            return o;
+          },
+          py::arg("path"), "Reads a JSON object with the keys of a pipeline config's \"fit\".")
+      .def("to_dict", [](const FitOptions& o) { return ToPython(FitOptionsToJson(o)); },
+           "The fields a config's \"fit\" object holds, as a dict.")
+      .def(
+          "check", [](const FitOptions& o) { CheckOrThrow(o, "FitOptions"); },
+          "Raises trailpatch.Error naming the first invalid field.")
+      .def_readwrite("curvature_tolerance_per_m", &FitOptions::curvature_tolerance_per_m)
+      .def_readwrite("boundary_probability", &FitOptions::boundary_probability)
+      .def_readwrite("viewpoint", &FitOptions::viewpoint,
+                     "[m] Sensor position in the points' frame (the normal faces it).")
+      .def_property(
+          "center", [](const FitOptions& o) { return std::string(CenterModeName(o.center)); },
+          [](FitOptions& o, const std::string& name) { o.center = CenterFromName("FitOptions", name); },
+          "Vertex model: auto, free, centroid_line or ray.")
+      .def_readwrite("max_center_offset_ratio", &FitOptions::max_center_offset_ratio)
+      .def_readwrite("free_center_min_f", &FitOptions::free_center_min_f)
+      .def_readwrite("ray_kernel_m", &FitOptions::ray_kernel_m)
+      .def_readwrite("surface_order", &FitOptions::surface_order)
+      .def_readwrite("max_iterations", &FitOptions::max_iterations)
+      .def_readwrite("max_free_iterations", &FitOptions::max_free_iterations)
+      .def_readwrite("step_tolerance", &FitOptions::step_tolerance)
+      .def_readwrite("cost_tolerance", &FitOptions::cost_tolerance)
+      .def_readwrite("gradient_tolerance", &FitOptions::gradient_tolerance)
+      .def_readwrite("weighted", &FitOptions::weighted)
+      .def_readwrite("compute_covariance", &FitOptions::compute_covariance)
+      .def_readwrite("noise", &FitOptions::noise)
+      .def_readwrite("min_extent_m", &FitOptions::min_extent_m)
+      .def_readwrite("min_aspect", &FitOptions::min_aspect)
+      .def_readwrite("depth_jump_min_gap_m", &FitOptions::depth_jump_min_gap_m)
+      .def_readwrite("depth_jump_gap_fraction", &FitOptions::depth_jump_gap_fraction)
+      .def_readwrite("depth_jump_min_side_points", &FitOptions::depth_jump_min_side_points)
+      .def_readwrite("coverage_cells_per_axis", &FitOptions::coverage_cells_per_axis)
+      .def_readwrite("coverage_min_points_per_cell", &FitOptions::coverage_min_points_per_cell)
+      .def("__repr__", [](const FitOptions& o) {
+        return "trailpatch.FitOptions(**" + FitOptionsToJson(o).dump() + ")";
+      });
+
+  py::class_<PatchFit>(m, "PatchFit", R"doc(
+A fitted patch and how the fit went. status is 'ok', a failure (too_few_points, degenerate,
+depth_jump, not_converged, ...) or a validation rejection; the patch fields are zeros when the
+fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trailpatch fit --json`.)doc")
+      .def_property_readonly("status", [](const PatchFit& f) { return FitStatusName(f.status); })
+      .def_property_readonly("ok", &PatchFit::ok)
+      .def_property_readonly("kmin", [](const PatchFit& f) { return f.patch.kmin(); }, "[1/m]")
+      .def_property_readonly("kmax", [](const PatchFit& f) { return f.patch.kmax(); }, "[1/m]")
+      .def_property_readonly("k", [](const PatchFit& f) -> Eigen::Vector2d { return f.patch.k; },
+                             "[1/m] Principal curvatures (kx, ky) of the local frame's axes.")
+      .def_property_readonly("normal", [](const PatchFit& f) { return f.patch.Normal(); },
+                             "Unit normal (local z), facing the viewpoint.")
+      .def_property_readonly("center", [](const PatchFit& f) -> Eigen::Vector3d { return f.patch.c; },
+                             "[m] Vertex.")
+      .def_property_readonly("r", [](const PatchFit& f) -> Eigen::Vector3d { return f.patch.r; },
+                             "[rad] Rotation vector of world_from_local.")
+      .def_property_readonly("rotation", [](const PatchFit& f) { return f.patch.Rotation(); },
+                             "3 x 3 world_from_local rotation.")
+      .def_property_readonly("d", [](const PatchFit& f) -> Eigen::Vector2d { return f.patch.d; },
+                             "[m] Boundary half-sizes (dx, dy).")
+      .def_property_readonly("surface", [](const PatchFit& f) { return SurfaceTypeName(f.patch.surface); })
+      .def_property_readonly("boundary", [](const PatchFit& f) { return BoundaryTypeName(f.patch.boundary); })
+      .def_readonly("residual_rms_m", &PatchFit::residual_rms_m, "[m] Euclidean RMS (Step 14).")
+      .def_readonly("algebraic_rms_m", &PatchFit::algebraic_rms_m)
+      .def_readonly("coverage", &PatchFit::coverage, "Good / counted cells (Step 15).")
+      .def_readonly("coverage_good_cells", &PatchFit::coverage_good_cells)
+      .def_readonly("coverage_cells", &PatchFit::coverage_cells)
+      .def_readonly("num_points", &PatchFit::num_points)
+      .def_readonly("iterations", &PatchFit::iterations)
+      .def_readonly("center_on_centroid_line", &PatchFit::center_on_centroid_line)
+      .def_property_readonly(
+          "covariance",
+          [](const PatchFit& f) -> std::optional<Eigen::Matrix<double, 8, 8>> {
+            if (!f.has_covariance) return std::nullopt;
+            return f.covariance;
+          },
+          "8 x 8 covariance of (kx, ky, rx, ry, rz, cx, cy, cz) [1/m, rad, m], or None when not "
+          "computed (covariance=True).")
+      .def_readonly("covariance_rank", &PatchFit::covariance_rank)
+      .def_property_readonly(
+          "normal_covariance",
+          [](const PatchFit& f) -> std::optional<Eigen::Matrix3d> {
+            if (!f.has_covariance) return std::nullopt;
+            return f.NormalCovariance();
+          },
+          "3 x 3 covariance of the normal [rad^2], or None.")
+      .def(
+          "to_dict",
+          [](const PatchFit& f) { return ToPython(PatchFitToJson(f, f.has_covariance)); },
+          "The fields `trailpatch fit --json` prints (with the covariance when computed).")
+      .def("__repr__", [](const PatchFit& f) {
+        return std::string("<trailpatch.PatchFit ") + FitStatusName(f.status) + " " +
+               SurfaceTypeName(f.patch.surface) + " kmin " + std::to_string(f.patch.kmin()) +
+               " kmax " + std::to_string(f.patch.kmax()) + ">";
+      });
+
+  m.def(
+      "fit_patch",
+      [](const PointArray& points, std::optional<std::string> center,
+         std::optional<FitOptions> options, std::optional<Eigen::Vector3d> anchor, bool validate,
+         std::optional<bool> covariance) {
+        if (points.ndim() != 2 || points.shape(1) != 3)
+          ThrowError("fit_patch", 0, "points",
+                     "expected an N x 3 array, got " + std::to_string(points.ndim()) +
+                         " dimensions" +
+                         (points.ndim() >= 2 ? " of shape (" + std::to_string(points.shape(0)) +
+                                                   ", " + std::to_string(points.shape(1)) + ")"
+                                             : std::string()));
+        FitOptions o = options ? *options : FitOptions();
+        if (center) o.center = CenterFromName("fit_patch", *center);
+        if (covariance) o.compute_covariance = *covariance;
+        if (anchor && o.center != CenterMode::kRay)
+          ThrowError("fit_patch", 0, "anchor", "only with center='ray'");
+        CheckOrThrow(o, "fit_patch");
+        // Eigen::Vector3d is three packed doubles: a C-contiguous N x 3 float64 array is read
+        // in place.
+        const auto* p = reinterpret_cast<const Eigen::Vector3d*>(points.data());
+        const size_t n = static_cast<size_t>(points.shape(0));
+        const Eigen::Vector3d* a = anchor ? &*anchor : nullptr;
+        py::gil_scoped_release release;
+        return validate ? FitAndValidatePatch(p, n, o, ValidationOptions(), nullptr, a)
+                        : FitPatch(p, n, o, nullptr, a);
+      },
+      py::arg("points"), py::arg("center") = py::none(), py::arg("options") = py::none(),
+      py::arg("anchor") = py::none(), py::arg("validate") = true,
+      py::arg("covariance") = py::none(),
+      R"doc(Fits a curved contact patch (paper Sec. II) to N x 3 points [m] given in the sensor's
+frame, as `trailpatch fit` does: Steps 1-12, then the validation of Steps 13-15 (default
+thresholds) unless validate=False. center ('auto', 'free', 'centroid_line', 'ray') and
+covariance override `options` (a FitOptions; default FitOptions()); anchor: a point of the ray
+the vertex lies on with center='ray'. A float64 C-contiguous array is read without a copy.
+Returns a PatchFit; a failed fit is a status, not an exception.)doc");
+
+  // bench/python: the same FitPatch timed in C++, no binding in the loop, in the same process.
+  m.def(
+      "_time_fit_patch",
+      [](const PointArray& points, int calls, int repeats) {
+        if (points.ndim() != 2 || points.shape(1) != 3 || calls < 1 || repeats < 1)
+          ThrowError("_time_fit_patch", "expected N x 3 points, calls >= 1, repeats >= 1");
+        const auto* p = reinterpret_cast<const Eigen::Vector3d*>(points.data());
+        const size_t n = static_cast<size_t>(points.shape(0));
+        const FitOptions o;
+        std::vector<double> per_call_s;
+        py::gil_scoped_release release;
+        for (int r = 0; r < repeats; ++r) {
+          const auto t0 = std::chrono::steady_clock::now();
+          double sink = 0;
+          for (int c = 0; c < calls; ++c) sink += FitPatch(p, n, o).patch.k.x();
+          const auto t1 = std::chrono::steady_clock::now();
+          if (sink == 12345.678) per_call_s.push_back(0);  // Keeps the fits from being elided.
+          per_call_s.push_back(std::chrono::duration<double>(t1 - t0).count() / calls);
+        }
+        std::sort(per_call_s.begin(), per_call_s.end());
+        return per_call_s[per_call_s.size() / 2];
+      },
+      py::arg("points"), py::arg("calls"), py::arg("repeats"),
+      "Median over `repeats` of the per-call seconds of `calls` C++ FitPatch calls (default "
+      "options, no validation) on `points`: the binding-free reference of bench/python.");
+}
+
+}  // namespace trailpatch::python

@@ -1,0 +1,206 @@
+// The automatic salient-patch pipeline (paper Sec. III) on one frame, its options, and the
+// patch tables of its outputs.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "columns.h"
+#include "py_json.h"
+#include "trailpatch/pipeline/options.h"
+#include "trailpatch/pipeline/pipeline.h"
+#include "trailpatch/util/error.h"
+
+namespace py = pybind11;
+
+namespace trailpatch::python {
+namespace {
+
+// Where errors in options given from Python say they came from (a config file names itself).
+constexpr const char* kSource = "PipelineOptions";
+
+void Update(PipelineOptions* o, const py::dict& fields) {
+  const Json j = ToJson(fields, "");
+  o->UpdateFromJson(JsonReader(j, kSource));
+}
+
+// A top-level scalar field: read from the struct, written through the config reader (so a
+// bad value raises the config's message and leaves the options unchanged).
+template <typename T>
+void Scalar(py::class_<PipelineOptions>& c, const char* name, T PipelineOptions::*field,
+            const char* doc) {
+  c.def_property(
+      name, [field](const PipelineOptions& o) { return o.*field; },
+      [name](PipelineOptions& o, py::object v) {
+        PipelineOptions copy = o;
+        py::dict d;
+        d[name] = v;
+        Update(&copy, d);
+        o = copy;
+      },
+      doc);
+}
+
+// A section of the config (bilateral, normals, ...): a dict copy of its fields on read; a dict
+// of fields to override on write.
+void Section(py::class_<PipelineOptions>& c, const char* name) {
+  c.def_property(
+      name, [name](const PipelineOptions& o) { return ToPython(o.ToJson()[name]); },
+      [name](PipelineOptions& o, const py::dict& v) {
+        PipelineOptions copy = o;
+        py::dict d;
+        d[name] = v;
+        Update(&copy, d);
+        o = copy;
+      },
+      (std::string("The config's \"") + name +
+       "\" object as a dict (a copy: assign a dict of fields to change them).")
+          .c_str());
+}
+
+void CheckOrThrow(const PipelineOptions& o) {
+  std::string why;
+  if (!o.Check(&why)) throw Error("pipeline options: " + why);  // As `trailpatch auto` says it.
+}
+
+}  // namespace
+
+void BindPipeline(py::module_& m) {
+  py::class_<PipelineOptions> c(m, "PipelineOptions", R"doc(
+Every parameter of the automatic pipeline (pipeline/options.h). PipelineOptions(profile=
+"accurate", **fields) starts from a profile ('accurate' or 'paper') and applies fields with the
+keys of a pipeline config JSON (nested sections as dicts, e.g. fit={"center": "ray"}), through
+the same reader, checks and messages as `trailpatch auto --config`. to_dict() is the resolved
+config `auto` writes into its output; from_json(path) reads a config file.)doc");
+  c.def(py::init([](const std::string& profile, py::kwargs fields) {
+          // The profile through the reader too, so a bad name gets the config's message.
+          Json j = ToJson(fields, "");
+          j["profile"] = profile;
+          PipelineOptions o;
+          o.UpdateFromJson(JsonReader(j, kSource));
+          return o;
+        }),
+        py::arg("profile") = "accurate")
+      .def_static("from_json", &PipelineOptions::FromJsonFile, py::arg("path"),
+                  "Reads a pipeline config (unknown keys are errors), as --config does.")
+      .def("to_dict", [](const PipelineOptions& o) { return ToPython(o.ToJson()); },
+           "Every resolved value, as `auto` writes it under \"options\".")
+      .def(
+          "update", [](PipelineOptions& o, py::kwargs fields) { Update(&o, fields); },
+          "Overrides fields (config keys) in place; a 'profile' key first resets to that profile.")
+      .def(
+          "apply_thresholds",
+          [](PipelineOptions& o, const std::string& path) {
+            Thresholds::FromJsonFile(path).ApplyTo(&o);
+          },
+          py::arg("path"),
+          "Applies a thresholds file from `trailpatch thresholds` (phi_d, phi_g, kappa), as "
+          "`auto --thresholds` does.")
+      .def("check", &CheckOrThrow, "Raises trailpatch.Error naming the first invalid field.")
+      .def_readonly("profile", &PipelineOptions::profile)
+      .def_property(
+          "patch_cloud", [](const PipelineOptions& o) { return PatchCloudName(o.patch_cloud); },
+          [](PipelineOptions& o, const std::string& v) {
+            py::dict d;
+            d["patch_cloud"] = v;
+            Update(&o, d);
+          },
+          "filtered or raw: the depth steps 11-15 read.")
+      .def_readwrite("fit", &PipelineOptions::fit,
+                     "The step-12 FitOptions (a reference: options.fit.center = 'ray' changes "
+                     "these options; checked by check() and process_frame).")
+      .def("__repr__", [](const PipelineOptions& o) {
+        return "trailpatch.PipelineOptions(**" + o.ToJson().dump() + ")";
+      });
+  Scalar(c, "max_seeds", &PipelineOptions::max_seeds, "n_s, step 10.");
+  Scalar(c, "seed", &PipelineOptions::seed, "Random seed of steps 10-11.");
+  Scalar(c, "patch_smoothing_px", &PipelineOptions::patch_smoothing_px,
+         "[px] Smoothing of the step-11 points (0: none, the paper).");
+  c.def_property(
+      "don_max_deg", [](const PipelineOptions& o) { return o.saliency.don_max_deg; },
+      [](PipelineOptions& o, double v) {
+        py::dict d;
+        d["don_max_deg"] = v;
+        Update(&o, d);
+      },
+      "[deg] phi_d, step 8.");
+  c.def_property(
+      "dong_max_deg", [](const PipelineOptions& o) { return o.saliency.dong_max_deg; },
+      [](PipelineOptions& o, double v) {
+        py::dict d;
+        d["dong_max_deg"] = v;
+        Update(&o, d);
+      },
+      "[deg] phi_g, step 9.");
+  for (const char* section :
+       {"bilateral", "downsample", "fixation", "normals", "neighbourhood", "validation"})
+    Section(c, section);
+
+  py::class_<FrameResult>(m, "FrameResult", R"doc(
+The pipeline on one frame: seed counts per step, stage timings and every fitted patch.
+to_dict() is the frame's object in `trailpatch auto`'s output; patches_table() its patches as
+columns, exactly as read_auto() gives them for that output.)doc")
+      .def_readonly("frame", &FrameResult::frame)
+      .def_readonly("timestamp_s", &FrameResult::timestamp_s)
+      .def_readonly("processed", &FrameResult::processed,
+                    "False when the frame has no gravity (skip_reason says why).")
+      .def_readonly("skip_reason", &FrameResult::skip_reason)
+      .def_readonly("gravity", &FrameResult::gravity_in_cam)
+      .def_property_readonly("gravity_source",
+                             [](const FrameResult& r) { return ToString(r.gravity_source); })
+      .def_readonly("fixation_point", &FrameResult::fixation_point, "[m] Step 5.")
+      .def_property_readonly(
+          "seeds",
+          [](const FrameResult& r) -> py::object {
+            const Json j = FrameResultToJson(r);
+            return j.contains("seeds") ? ToPython(j["seeds"]) : py::none();
+          },
+          "The seeds' fates per step (valid_points_D, in_roi, removed_don, ..., valid), as "
+          "`auto` writes them; None when not processed.")
+      .def_property_readonly(
+          "timings", [](const FrameResult& r) { return ToPython(TimingsToJson(r.timings)); },
+          "Wall-clock ms of stage1, stage2_3, stage4 and total; warmup is true on the first "
+          "frame a thread ran (its buffers were allocated then).")
+      .def_property_readonly(
+          "patches",
+          [](const FrameResult& r) {
+            py::list out;
+            for (const auto& p : r.patches) out.append(ToPython(AutoPatchToJson(p)));
+            return out;
+          },
+          "Each fitted patch as the dict `auto` writes (seed raster order).")
+      .def("__len__", [](const FrameResult& r) { return r.patches.size(); })
+      .def("to_dict", [](const FrameResult& r) { return ToPython(FrameResultToJson(r)); },
+           "The frame's object in `auto`'s output (timings are not in it).")
+      .def(
+          "patches_table",
+          [](const FrameResult& r) {
+            // The very JSON `auto` writes, so the columns equal read_auto()'s bit for bit.
+            Json j = {{"patches", FrameResultToJson(r).value("patches", Json::array())}};
+            return PatchTableFromJsonText(j.dump(), "frame " + std::to_string(r.frame));
+          },
+          "The patches as a dict of NumPy columns (pandas.DataFrame(res.patches_table())); the "
+          "columns read_auto() documents.");
+
+  m.def(
+      "process_frame",
+      [](const Frame& frame, std::optional<PipelineOptions> options) {
+        const PipelineOptions o = options ? *options : PipelineOptions();
+        CheckOrThrow(o);
+        py::gil_scoped_release release;
+        return ProcessFrame(frame, o);
+      },
+      py::arg("frame"), py::arg("options") = py::none(),
+      R"doc(Runs the automatic salient-patch pipeline (paper Sec. III, steps 1-15) on one Frame
+with PipelineOptions (default: the accurate profile). Deterministic for a seed: the same
+patches as `trailpatch auto` on that frame. Releases the GIL (threads run frames in parallel).)doc");
+
+  m.def("read_auto", &ReadPatchTable, py::arg("path"), R"doc(
+The patches of a `trailpatch auto` (every frame's, in frame order) or `trailpatch human` output
+as a dict of NumPy columns, parsed in C++ (no json.load): pandas.DataFrame(tp.read_auto(p)).
+Columns: each patch field; arrays split as name_x, name_y[, name_z] (pixel_x, center_z, ...);
+int64 for integer fields, float64 with NaN where a patch lacks the field (failed fits), str
+objects for names. Raises trailpatch.Error for another file or invalid JSON.)doc");
+}
+
+}  // namespace trailpatch::python
