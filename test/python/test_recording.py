@@ -1,0 +1,100 @@
+"""Recordings and frames: the CLI's `info`, zero-copy read-only arrays, points, indexing."""
+import gc
+import json
+
+import numpy as np
+import pytest
+import trailpatch as tp
+
+from conftest import FRAMES, cli_error, run_cli
+
+
+def test_info_is_the_cli_info_json(recording):
+    rec = tp.open_recording(str(recording))
+    expected = json.loads(run_cli("info", recording, "--json").stdout)
+    assert rec.info() == expected
+    assert rec.info(threads=1) == expected
+
+
+def test_recording_properties(recording, auto_output):
+    rec = tp.open_recording(str(recording))
+    assert len(rec) == FRAMES
+    assert rec.format == "trailpatch"
+    assert rec.intrinsics["width"] == 640 and rec.intrinsics["height"] == 480
+    np.testing.assert_allclose(rec.timestamps, np.arange(FRAMES) / 30.0)
+    _, auto = auto_output
+    assert rec.content_hash() == auto["input"]["content_hash"]
+
+
+def test_frame_fields(recording):
+    rec = tp.open_recording(str(recording))
+    f = rec[3]
+    assert f.index == 3
+    assert f.timestamp == pytest.approx(3 / 30.0)
+    assert f.depth.dtype == np.float32 and f.depth.shape == (480, 640)
+    assert np.isnan(f.depth).any() or np.isfinite(f.depth).all()
+    assert f.rgb.dtype == np.uint8 and f.rgb.shape == (480, 640, 3)
+    assert f.depth_raw.dtype == np.uint16
+    # Millimetre PNG depth: metres are the raw units times the scale, NaN where raw is 0.
+    raw = f.depth_raw
+    valid = raw > 0
+    assert np.array_equal(valid, np.isfinite(f.depth))
+    np.testing.assert_allclose(f.depth[valid], raw[valid] * f.depth_scale_m, rtol=1e-6)
+    assert f.gravity_source == "imu_orientation"
+    assert np.linalg.norm(f.gravity) == pytest.approx(1.0)
+    assert f.intrinsics == rec.intrinsics
+
+
+def test_negative_and_out_of_range_indices(recording):
+    rec = tp.open_recording(str(recording))
+    assert rec[-1].index == FRAMES - 1
+    with pytest.raises(IndexError):
+        rec[FRAMES]
+    with pytest.raises(IndexError):
+        rec[-FRAMES - 1]
+    assert [f.index for f in rec][:3] == [0, 1, 2]
+
+
+def test_depth_is_a_zero_copy_read_only_view_that_keeps_the_frame_alive(recording):
+    rec = tp.open_recording(str(recording))
+    f = rec[0]
+    depth = f.depth
+    assert depth.base is f  # A view of the frame's buffer, owned by the Frame object.
+    assert np.shares_memory(depth, f.depth)  # Two views of one buffer: nothing was copied.
+    assert not depth.flags.writeable
+    with pytest.raises(ValueError):
+        depth[0, 0] = 1.0
+    before = np.array(depth)  # A copy.
+    copy = np.array(depth)
+    copy[:] = 7.0  # Mutating the copy does not touch the library's frame.
+    assert np.array_equal(f.depth, before, equal_nan=True)
+    rgb = f.rgb
+    assert rgb.base is f and not rgb.flags.writeable
+    del f
+    gc.collect()
+    for _ in range(3):
+        rec[1]  # Other frames allocated and freed meanwhile.
+    assert np.array_equal(depth, before, equal_nan=True)  # The view kept its frame alive.
+
+
+def test_points_are_the_valid_pixels_back_projected(recording):
+    f = tp.open_recording(str(recording))[2]
+    pts = f.points()
+    valid = np.isfinite(f.depth)
+    assert pts.dtype == np.float64 and pts.shape == (valid.sum(), 3)
+    assert np.array_equal(pts[:, 2], f.depth[valid].astype(np.float64))  # Raster order.
+    k = f.intrinsics
+    v, u = np.nonzero(valid)
+    np.testing.assert_allclose(pts[:, 0], (u - k["cx"]) / k["fx"] * pts[:, 2], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(pts[:, 1], (v - k["cy"]) / k["fy"] * pts[:, 2], rtol=1e-5, atol=1e-6)
+
+
+def test_open_errors_carry_the_cli_message(tmp_path):
+    missing = tmp_path / "nothing-here"
+    with pytest.raises(tp.Error) as e:
+        tp.open_recording(str(missing))
+    assert str(e.value) == cli_error("info", missing)
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(tp.Error) as e:
+        tp.open_recording(str(tmp_path), format="bogus")
+    assert str(e.value) == cli_error("info", tmp_path, "--format", "bogus")
