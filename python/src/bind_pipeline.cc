@@ -24,38 +24,22 @@ void Update(PipelineOptions* o, const py::dict& fields) {
   o->UpdateFromJson(JsonReader(j, kSource));
 }
 
-// A top-level scalar field: read from the struct, written through the config reader (so a
-// bad value raises the config's message and leaves the options unchanged).
-template <typename T>
-void Scalar(py::class_<PipelineOptions>& c, const char* name, T PipelineOptions::*field,
-            const char* doc) {
-  c.def_property(
-      name, [field](const PipelineOptions& o) { return o.*field; },
-      [name](PipelineOptions& o, py::object v) {
-        PipelineOptions copy = o;
-        py::dict d;
-        d[name] = v;
-        Update(&copy, d);
-        o = copy;
-      },
-      doc);
+// Sets one config key: on a copy, so a bad value raises the config's message and leaves the
+// options unchanged.
+void SetField(PipelineOptions* o, const char* key, py::handle value) {
+  PipelineOptions copy = *o;
+  py::dict d;
+  d[key] = value;
+  Update(&copy, d);
+  *o = std::move(copy);
 }
 
-// A section of the config (bilateral, normals, ...): a dict copy of its fields on read; a dict
-// of fields to override on write.
-void Section(py::class_<PipelineOptions>& c, const char* name) {
+// An attribute read from the struct and written through the config reader.
+template <typename Get>
+void Field(py::class_<PipelineOptions>& c, const char* name, Get get, const std::string& doc) {
   c.def_property(
-      name, [name](const PipelineOptions& o) { return ToPython(o.ToJson()[name]); },
-      [name](PipelineOptions& o, const py::dict& v) {
-        PipelineOptions copy = o;
-        py::dict d;
-        d[name] = v;
-        Update(&copy, d);
-        o = copy;
-      },
-      (std::string("The config's \"") + name +
-       "\" object as a dict (a copy: assign a dict of fields to change them).")
-          .c_str());
+      name, get, [name](PipelineOptions& o, py::object v) { SetField(&o, name, v); },
+      doc.c_str());
 }
 
 void CheckOrThrow(const PipelineOptions& o) {
@@ -86,7 +70,12 @@ config `auto` writes into its output; from_json(path) reads a config file.)doc")
       .def("to_dict", [](const PipelineOptions& o) { return ToPython(o.ToJson()); },
            "Every resolved value, as `auto` writes it under \"options\".")
       .def(
-          "update", [](PipelineOptions& o, py::kwargs fields) { Update(&o, fields); },
+          "update",
+          [](PipelineOptions& o, py::kwargs fields) {
+            PipelineOptions copy = o;  // Unchanged when a field is bad.
+            Update(&copy, fields);
+            o = std::move(copy);
+          },
           "Overrides fields (config keys) in place; a 'profile' key first resets to that profile.")
       .def(
           "apply_thresholds",
@@ -98,43 +87,28 @@ config `auto` writes into its output; from_json(path) reads a config file.)doc")
           "`auto --thresholds` does.")
       .def("check", &CheckOrThrow, "Raises trailpatch.Error naming the first invalid field.")
       .def_readonly("profile", &PipelineOptions::profile)
-      .def_property(
-          "patch_cloud", [](const PipelineOptions& o) { return PatchCloudName(o.patch_cloud); },
-          [](PipelineOptions& o, const std::string& v) {
-            py::dict d;
-            d["patch_cloud"] = v;
-            Update(&o, d);
-          },
-          "filtered or raw: the depth steps 11-15 read.")
       .def_readwrite("fit", &PipelineOptions::fit,
                      "The step-12 FitOptions (a reference: options.fit.center = 'ray' changes "
                      "these options; checked by check() and process_frame).")
       .def("__repr__", [](const PipelineOptions& o) {
         return "trailpatch.PipelineOptions(**" + o.ToJson().dump() + ")";
       });
-  Scalar(c, "max_seeds", &PipelineOptions::max_seeds, "n_s, step 10.");
-  Scalar(c, "seed", &PipelineOptions::seed, "Random seed of steps 10-11.");
-  Scalar(c, "patch_smoothing_px", &PipelineOptions::patch_smoothing_px,
-         "[px] Smoothing of the step-11 points (0: none, the paper).");
-  c.def_property(
-      "don_max_deg", [](const PipelineOptions& o) { return o.saliency.don_max_deg; },
-      [](PipelineOptions& o, double v) {
-        py::dict d;
-        d["don_max_deg"] = v;
-        Update(&o, d);
-      },
-      "[deg] phi_d, step 8.");
-  c.def_property(
-      "dong_max_deg", [](const PipelineOptions& o) { return o.saliency.dong_max_deg; },
-      [](PipelineOptions& o, double v) {
-        py::dict d;
-        d["dong_max_deg"] = v;
-        Update(&o, d);
-      },
-      "[deg] phi_g, step 9.");
+  Field(c, "max_seeds", [](const PipelineOptions& o) { return o.max_seeds; }, "n_s, step 10.");
+  Field(c, "seed", [](const PipelineOptions& o) { return o.seed; }, "Random seed of steps 10-11.");
+  Field(c, "patch_smoothing_px", [](const PipelineOptions& o) { return o.patch_smoothing_px; },
+        "[px] Smoothing of the step-11 points (0: none, the paper).");
+  Field(c, "patch_cloud", [](const PipelineOptions& o) { return PatchCloudName(o.patch_cloud); },
+        "filtered or raw: the depth steps 11-15 read.");
+  Field(c, "don_max_deg", [](const PipelineOptions& o) { return o.saliency.don_max_deg; },
+        "[deg] phi_d, step 8.");
+  Field(c, "dong_max_deg", [](const PipelineOptions& o) { return o.saliency.dong_max_deg; },
+        "[deg] phi_g, step 9.");
+  // The config's other sections: a dict copy on read; a dict of fields to override on write.
   for (const char* section :
        {"bilateral", "downsample", "fixation", "normals", "neighbourhood", "validation"})
-    Section(c, section);
+    Field(c, section, [section](const PipelineOptions& o) { return ToPython(o.ToJson()[section]); },
+          std::string("The config's \"") + section +
+              "\" object as a dict (a copy: assign a dict of fields to change them).");
 
   py::class_<FrameResult>(m, "FrameResult", R"doc(
 The pipeline on one frame: seed counts per step, stage timings and every fitted patch.

@@ -29,6 +29,16 @@ py::array View(const T* data, std::vector<py::ssize_t> shape, std::vector<py::ss
   return a;
 }
 
+// An image's pixels as an H x W (x C) read-only view owned by `owner`; None when empty.
+template <typename T, typename Pixel>
+py::object ImageView(const Image<Pixel>& image, int channels, py::handle owner) {
+  if (image.empty()) return py::none();
+  const auto* data = reinterpret_cast<const T*>(image.data.data());
+  const py::ssize_t c = channels, w = image.width, t = sizeof(T);
+  if (channels == 1) return View<T>(data, {image.height, w}, {t * w, t}, owner);
+  return View<T>(data, {image.height, w, c}, {t * w * c, t * c, t}, owner);
+}
+
 py::dict IntrinsicsDict(const Intrinsics& k) {
   py::dict d;
   d["width"] = k.width;
@@ -67,21 +77,13 @@ Arrays are read-only views of the frame's memory (no copy); np.array(f.depth) gi
       .def_property_readonly(
           "depth",
           [](py::object self) {
-            const Frame& f = self.cast<const Frame&>();
-            const auto& d = f.depth_m;
-            return View<float>(d.data.data(), {d.height, d.width},
-                               {py::ssize_t(sizeof(float)) * d.width, sizeof(float)}, self);
+            return ImageView<float>(self.cast<const Frame&>().depth_m, 1, self);
           },
           "H x W float32 depth along the optical axis [m], NaN where invalid (a read-only view).")
       .def_property_readonly(
           "depth_raw",
-          [](py::object self) -> py::object {
-            const Frame& f = self.cast<const Frame&>();
-            const auto& d = f.depth_raw;
-            if (d.empty()) return py::none();
-            return View<uint16_t>(d.data.data(), {d.height, d.width},
-                                  {py::ssize_t(sizeof(uint16_t)) * d.width, sizeof(uint16_t)},
-                                  self);
+          [](py::object self) {
+            return ImageView<uint16_t>(self.cast<const Frame&>().depth_raw, 1, self);
           },
           "H x W uint16 sensor depth (0 = invalid; times depth_scale_m is metres), or None when "
           "the source stores float depth.")
@@ -89,13 +91,7 @@ Arrays are read-only views of the frame's memory (no copy); np.array(f.depth) gi
                     "Metres per depth_raw unit; 0 when there is no depth_raw.")
       .def_property_readonly(
           "rgb",
-          [](py::object self) -> py::object {
-            const Frame& f = self.cast<const Frame&>();
-            const auto& c = f.rgb;
-            if (c.empty()) return py::none();
-            return View<uint8_t>(&c.data[0].r, {c.height, c.width, 3},
-                                 {py::ssize_t(3) * c.width, 3, 1}, self);
-          },
+          [](py::object self) { return ImageView<uint8_t>(self.cast<const Frame&>().rgb, 3, self); },
           "H x W x 3 uint8 colour (a read-only view), or None when the recording has none.")
       .def_property_readonly(
           "intrinsics", [](const Frame& f) { return IntrinsicsDict(f.intrinsics); },

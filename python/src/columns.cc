@@ -3,11 +3,16 @@
 #include <pybind11/numpy.h>
 #include <simdjson.h>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <string_view>
-#include <unordered_map>
+#include <map>
 #include <vector>
 
 #include "trailpatch/util/error.h"
@@ -19,6 +24,8 @@ namespace dom = simdjson::dom;
 namespace trailpatch::python {
 namespace {
 
+constexpr int64_t kExactInt = int64_t{1} << 53;  // Integers a double holds exactly.
+
 // One field of the row objects, or (kObject / kArray) the fields under it.
 struct Slot {
   enum Kind { kUnset, kNumber, kString, kBool, kObject, kArray };
@@ -27,17 +34,18 @@ struct Slot {
   size_t rows = 0;  // Values stored (missing ones included) in the leaf vectors.
   bool missing = false;
   bool all_int = true;
-  std::vector<double> numbers;
-  std::vector<int64_t> integers;  // Exact, while all_int.
+  std::vector<double> numbers;  // Integers too: exact below 2^53 (all_int is false above).
   std::vector<int32_t> string_ids;  // -1: missing.
   std::vector<std::string> distinct;
-  std::unordered_map<std::string, int32_t> ids;
+  std::map<std::string, int32_t, std::less<>> ids;
+  int32_t last_id = -1;
   std::vector<int8_t> bools;  // -1: missing.
   std::vector<std::string> keys;  // Children's keys (kObject) in first-seen order.
   std::vector<std::unique_ptr<Slot>> children;
   size_t hint = 0;  // Rows list their keys in the same order: where the next key likely is.
+  size_t expected_rows = 0;  // Leaf vectors reserve this much (no regrowth, fewer page faults).
 
-  Slot* Child(std::string_view key, const std::string& child_name) {
+  Slot* Child(std::string_view key) {
     for (size_t k = 0; k < keys.size(); ++k) {
       const size_t i = (hint + k) % keys.size();
       if (keys[i] == key) {
@@ -47,9 +55,25 @@ struct Slot {
     }
     keys.emplace_back(key);
     children.push_back(std::make_unique<Slot>());
-    children.back()->name = child_name;
+    children.back()->name = name.empty() ? std::string(key) : name + "_" + std::string(key);
+    children.back()->expected_rows = expected_rows;
     hint = keys.size();
     return children.back().get();
+  }
+  // The id of a string value: few distinct ones (statuses, surface types), so the last one hit
+  // and a scan come first; a map for columns with many.
+  int32_t StringId(std::string_view v) {
+    if (last_id >= 0 && distinct[last_id] == v) return last_id;
+    if (distinct.size() < 16) {
+      for (size_t i = 0; i < distinct.size(); ++i)
+        if (distinct[i] == v) return last_id = static_cast<int32_t>(i);
+    } else if (const auto it = ids.find(v); it != ids.end()) {
+      return last_id = it->second;
+    }
+    last_id = static_cast<int32_t>(distinct.size());
+    distinct.emplace_back(v);
+    ids.emplace(std::string(v), last_id);
+    return last_id;
   }
   Slot* Element(size_t i, size_t n) {
     while (children.size() <= i) {
@@ -57,6 +81,7 @@ struct Slot {
       const size_t k = children.size();
       children.push_back(std::make_unique<Slot>());
       children.back()->name = name + "_" + (n <= 3 ? kXyz[k] : std::to_string(k).c_str());
+      children.back()->expected_rows = expected_rows;
     }
     return children[i].get();
   }
@@ -67,7 +92,6 @@ struct Slot {
     const size_t n = row - rows;
     if (kind == kNumber) {
       numbers.insert(numbers.end(), n, std::numeric_limits<double>::quiet_NaN());
-      integers.insert(integers.end(), n, 0);
     } else if (kind == kString) {
       string_ids.insert(string_ids.end(), n, -1);
     } else if (kind == kBool) {
@@ -79,7 +103,10 @@ struct Slot {
 
 class TableBuilder {
  public:
-  explicit TableBuilder(std::string source) : source_(std::move(source)) { root_.kind = Slot::kObject; }
+  TableBuilder(std::string source, size_t expected_rows) : source_(std::move(source)) {
+    root_.kind = Slot::kObject;
+    root_.expected_rows = expected_rows;
+  }
 
   void AddRow(dom::element row) {
     if (row.type() != dom::element_type::OBJECT)
@@ -102,6 +129,9 @@ class TableBuilder {
       ThrowError(source_, 0, s->name.empty() ? "patches" : s->name,
                  "mixed value types across patches; a table column needs one");
     s->kind = kind;
+    if (kind == Slot::kNumber) s->numbers.reserve(s->expected_rows);
+    if (kind == Slot::kString) s->string_ids.reserve(s->expected_rows);
+    if (kind == Slot::kBool) s->bools.reserve(s->expected_rows);
     s->PadTo(rows_);
   }
 
@@ -109,11 +139,7 @@ class TableBuilder {
     switch (e.type()) {
       case dom::element_type::OBJECT: {
         SetKind(s, Slot::kObject);
-        for (dom::key_value_pair kv : dom::object(e)) {
-          const std::string child_name =
-              s->name.empty() ? std::string(kv.key) : s->name + "_" + std::string(kv.key);
-          Visit(s->Child(kv.key, child_name), kv.value);
-        }
+        for (dom::key_value_pair kv : dom::object(e)) Visit(s->Child(kv.key), kv.value);
         return;
       }
       case dom::element_type::ARRAY: {
@@ -132,12 +158,11 @@ class TableBuilder {
         if (e.type() == dom::element_type::DOUBLE) {
           s->all_int = false;
           s->numbers.push_back(double(e));
-          s->integers.push_back(0);
         } else {
           const int64_t v = e.type() == dom::element_type::INT64 ? int64_t(e)
                                                                   : static_cast<int64_t>(uint64_t(e));
           s->numbers.push_back(static_cast<double>(v));
-          s->integers.push_back(v);
+          if (v > kExactInt || v < -kExactInt) s->all_int = false;
         }
         ++s->rows;
         return;
@@ -145,13 +170,7 @@ class TableBuilder {
       case dom::element_type::STRING: {
         SetKind(s, Slot::kString);
         s->PadTo(rows_);
-        const std::string_view v(e);
-        auto it = s->ids.find(std::string(v));
-        if (it == s->ids.end()) {
-          it = s->ids.emplace(std::string(v), static_cast<int32_t>(s->distinct.size())).first;
-          s->distinct.emplace_back(v);
-        }
-        s->string_ids.push_back(it->second);
+        s->string_ids.push_back(s->StringId(std::string_view(e)));
         ++s->rows;
         return;
       }
@@ -182,7 +201,14 @@ class TableBuilder {
     s.PadTo(rows_);
     const py::str name(s.name);
     if (s.kind == Slot::kNumber) {
-      (*out)[name] = s.all_int && !s.missing ? Adopt(std::move(s.integers)) : Adopt(std::move(s.numbers));
+      if (s.all_int && !s.missing) {
+        py::array_t<int64_t> a{py::ssize_t(rows_)};
+        int64_t* o = a.mutable_data();
+        for (size_t i = 0; i < rows_; ++i) o[i] = static_cast<int64_t>(s.numbers[i]);
+        (*out)[name] = a;
+      } else {
+        (*out)[name] = Adopt(std::move(s.numbers));
+      }
     } else if (s.kind == Slot::kString) {
       std::vector<py::str> values(s.distinct.begin(), s.distinct.end());
       py::array a(py::dtype("O"), std::vector<py::ssize_t>{py::ssize_t(rows_)});  // NULL cells.
@@ -225,22 +251,84 @@ void AddPatches(dom::element patches, const std::string& source, const std::stri
   for (dom::element p : dom::array(patches)) table->AddRow(p);
 }
 
+// The parser's tape, kept per thread for the next call: on a VM, faulting in fresh pages for a
+// 36 MB output costs several times the parse itself (measured: a first parse 0.8 s, the next
+// ones 0.07 s), so a loop over outputs reuses it. It holds about 2x the largest file parsed on
+// the thread.
+thread_local dom::parser tls_parser;
+
+// The file's bytes, mapped from the page cache rather than copied into fresh memory, with
+// simdjson's padding: readable bytes past the end (the rest of the last page when there is
+// room, else a padded copy).
+class FileBytes {
+ public:
+  explicit FileBytes(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) return;
+    struct stat st;
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+      size_ = static_cast<size_t>(st.st_size);
+      const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+      const size_t tail = size_ % page;
+      if (size_ > 0 && tail != 0 && page - tail >= simdjson::SIMDJSON_PADDING) {
+        void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+        if (m != MAP_FAILED) {
+          map_ = static_cast<const char*>(m);
+          ::madvise(m, size_, MADV_SEQUENTIAL | MADV_WILLNEED);
+        }
+      }
+      if (!map_) {
+        copy_.resize(size_ + simdjson::SIMDJSON_PADDING);
+        ok_ = ::pread(fd, copy_.data(), size_, 0) == static_cast<ssize_t>(size_);
+      } else {
+        ok_ = true;
+      }
+    }
+    ::close(fd);
+  }
+  ~FileBytes() {
+    if (map_) ::munmap(const_cast<char*>(map_), size_);
+  }
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+
+  bool ok() const { return ok_; }
+  const char* data() const { return map_ ? map_ : copy_.data(); }
+  size_t size() const { return size_; }
+
+ private:
+  bool ok_ = false;
+  size_t size_ = 0;
+  const char* map_ = nullptr;
+  std::vector<char> copy_;
+};
+
+size_t CountPatches(dom::array frames) {
+  size_t n = 0;
+  dom::array patches;
+  for (dom::element f : frames)
+    if (!f["patches"].get(patches)) n += patches.size();
+  return n;
+}
+
 }  // namespace
 
 py::dict ReadPatchTable(const std::string& path) {
   std::unique_ptr<TableBuilder> table;
   {
     py::gil_scoped_release release;
-    dom::parser parser;
+    const FileBytes bytes(path);
+    if (!bytes.ok()) InvalidJson(path, simdjson::IO_ERROR);
     dom::element doc;
-    if (const auto e = parser.load(path).get(doc)) InvalidJson(path, e);
+    if (const auto e = tls_parser.parse(bytes.data(), bytes.size(), false).get(doc))
+      InvalidJson(path, e);
     std::string_view tool;
     if (doc.type() != dom::element_type::OBJECT || doc["tool"].get(tool))
       ThrowError(path, 0, "tool", "expected the output of `trailpatch auto` or `trailpatch human`");
-    table = std::make_unique<TableBuilder>(path);
     if (tool == "trailpatch auto") {
       dom::array frames;
       if (doc["frames"].get(frames)) ThrowError(path, 0, "frames", "expected an array");
+      table = std::make_unique<TableBuilder>(path, CountPatches(frames));
       size_t i = 0;
       for (dom::element f : frames) {
         dom::element patches;
@@ -251,6 +339,8 @@ py::dict ReadPatchTable(const std::string& path) {
     } else if (tool == "trailpatch human") {
       dom::element patches;
       if (doc["patches"].get(patches)) ThrowError(path, 0, "patches", "missing required field");
+      table = std::make_unique<TableBuilder>(
+          path, patches.type() == dom::element_type::ARRAY ? dom::array(patches).size() : 0);
       AddPatches(patches, path, "patches", table.get());
     } else {
       ThrowError(path, 0, "tool",
@@ -265,7 +355,7 @@ py::dict PatchTableFromJsonText(const std::string& text, const std::string& sour
   dom::element doc;
   if (const auto e = parser.parse(simdjson::padded_string(text)).get(doc))
     ThrowError(source, 0, "", std::string("invalid JSON: ") + simdjson::error_message(e));
-  TableBuilder table(source);
+  TableBuilder table(source, 0);
   dom::element patches;
   if (doc["patches"].get(patches)) ThrowError(source, 0, "patches", "missing required field");
   AddPatches(patches, source, "patches", &table);

@@ -171,6 +171,14 @@ def test_attribute_errors_leave_the_options_unchanged(recording):
     with pytest.raises(tp.Error, match=r"^PipelineOptions: max_seeds: expected an integer"):
         o.max_seeds = 2.5
     assert o.max_seeds == 100
+    with pytest.raises(tp.Error, match=r"^PipelineOptions: seeds: unknown key"):
+        o.update(max_seeds=5, seeds=1)
+    assert o.max_seeds == 100
+    with pytest.raises(tp.Error, match=r"^PipelineOptions: patch_cloud: expected filtered or raw$"):
+        o.patch_cloud = "smoothed"
+    with pytest.raises(tp.Error, match=r"^PipelineOptions: neighbourhood.radius: unknown key"):
+        o.neighbourhood = {"radius": 0.2}
+    assert o.to_dict() == tp.PipelineOptions().to_dict()
     o.fit.boundary_probability = 5.0  # Unchecked until used, as a struct field in C++.
     with pytest.raises(tp.Error, match=r"^pipeline options: ") as checked:
         o.check()
