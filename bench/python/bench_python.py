@@ -67,10 +67,14 @@ def bench_fit(repeats):
           f"ratio {py / cpp:.2f}x (target <= 3x and <= 30 us)")
     exe = ROOT / "build" / "bench" / "bench_patch_fit"
     if exe.exists():
-        r = subprocess.run([str(exe), "--benchmark_filter=^fit50/ours$", "--benchmark_format=json",
-                            f"--benchmark_repetitions={repeats}"], capture_output=True, text=True,
-                           check=True)
-        runs = [b for b in json.loads(r.stdout)["benchmarks"] if b.get("aggregate_name") == "median"]
+        out = ROOT / "build" / "bench-python" / "fit50.json"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        # --benchmark_out: the executable prints its ratio lines on stdout after the table.
+        subprocess.run([str(exe), "--benchmark_filter=^fit50/ours$", f"--benchmark_out={out}",
+                        "--benchmark_out_format=json", f"--benchmark_repetitions={repeats}"],
+                       capture_output=True, text=True, check=True)
+        runs = [b for b in json.loads(out.read_text())["benchmarks"]
+                if b.get("aggregate_name") == "median"]
         us = runs[0]["real_time"] if runs else float("nan")
         print(f"  bench_patch_fit fit50/ours (its own rock neighbourhoods): {us:.2f} us median, "
               f"Python / it = {py / us:.2f}x")
@@ -128,17 +132,34 @@ def bench_threads(rec_path, frames, repeats):
     rec = tp.open_recording(str(rec_path))
     fs = [rec[i] for i in range(min(frames, len(rec)))]
     options = tp.PipelineOptions()
-
-    def run(threads):
-        t0 = time.perf_counter()
+    times = {}
+    for threads in (1, 2):
+        # One pool for all repeats, warmed first: each thread's first frame allocates its
+        # buffers (pipeline.h StageTimings.warmup), which is not the steady state.
         with ThreadPoolExecutor(threads) as pool:
-            list(pool.map(lambda f: tp.process_frame(f, options), fs))
-        return time.perf_counter() - t0
-
-    one = statistics.median(run(1) for _ in range(repeats))
-    two = statistics.median(run(2) for _ in range(repeats))
-    print(f"process_frame {len(fs)} frames: 1 thread {one:.2f} s, 2 threads {two:.2f} s, "
-          f"speed-up {one / two:.2f}x ({os.cpu_count()} cores, shared)")
+            list(pool.map(lambda f: tp.process_frame(f, options), fs[:2 * threads]))
+            runs = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                list(pool.map(lambda f: tp.process_frame(f, options), fs))
+                runs.append(time.perf_counter() - t0)
+        times[threads] = statistics.median(runs)
+    # The CLI's own speed-up on the same frames, now: what the shared cores allow.
+    cli = ROOT / "build" / "bin" / "trailpatch"
+    out = ROOT / "build" / "bench-python" / "threads.json"
+    walls = {}
+    for threads in (1, 2):
+        runs = []
+        for _ in range(repeats):
+            subprocess.run([str(cli), "auto", "--recording", str(rec_path), "--frames",
+                            f"0-{len(fs) - 1}", "--threads", str(threads), "--out", str(out)],
+                           check=True, stdout=subprocess.DEVNULL)
+            runs.append(json.loads(out.with_suffix(".timings.json").read_text())["wall_s"])
+        walls[threads] = statistics.median(runs)
+    print(f"process_frame {len(fs)} frames: 1 thread {times[1]:.2f} s, 2 threads {times[2]:.2f} s, "
+          f"speed-up {times[1] / times[2]:.2f}x; `auto --threads 1/2` in the same run "
+          f"{walls[1] / walls[2]:.2f}x ({os.cpu_count()} cores, shared; load average "
+          f"{os.getloadavg()[0]:.1f})")
 
 
 def main():
@@ -156,7 +177,7 @@ def main():
         bench_read_auto(auto, args.repeats)
     if "threads" not in args.skip:
         rec = json.load(open(auto))["input"]["recording"]
-        bench_threads(rec, 20, max(3, args.repeats // 2))
+        bench_threads(rec, 60, max(3, args.repeats // 2))
 
 
 if __name__ == "__main__":
