@@ -205,3 +205,46 @@ def test_read_auto_errors(tmp_path, recording, auto_output):
         tp.read_auto(str(missing))
     assert str(e.value) == cli_error("auto", "--recording", recording, "--config", missing,
                                      "--out", tmp_path / "x.json")
+
+
+def _main_thread_steps_while(work):
+    """How often the main thread gets the GIL back while `work` runs in another thread, with
+    the switch interval so long that only a call releasing the GIL lets it in."""
+    import sys
+    import threading
+    import time
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        t = threading.Thread(target=work)
+        t.start()
+        steps = 0
+        while t.is_alive():
+            time.sleep(0)  # Hands the GIL over; back only when the worker lets go of it.
+            steps += 1
+        t.join()
+    finally:
+        sys.setswitchinterval(old)
+    return steps
+
+
+def test_process_frame_and_read_auto_release_the_gil(recording, auto_output):
+    f = tp.open_recording(str(recording))[0]
+    options = tp.PipelineOptions()
+    calls = 10
+
+    def frames():
+        for _ in range(calls):
+            tp.process_frame(f, options)
+
+    def tables():
+        for _ in range(calls):
+            tp.read_auto(str(auto_output[0]))
+
+    def python_only():  # Holds the GIL throughout: the contrast that shows the test can fail.
+        for _ in range(calls):
+            sum(i * i for i in range(30000))
+
+    assert _main_thread_steps_while(python_only) <= 2 * calls + 2
+    assert _main_thread_steps_while(frames) > 20 * calls
+    assert _main_thread_steps_while(tables) > 20 * calls
