@@ -4,9 +4,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+
 #include "bindings.h"
 #include "columns.h"
 #include "py_json.h"
+#include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/pipeline/options.h"
 #include "trailpatch/pipeline/pipeline.h"
 #include "trailpatch/util/error.h"
@@ -168,6 +171,42 @@ columns, exactly as read_auto() gives them for that output.)doc")
       R"doc(Runs the automatic salient-patch pipeline (paper Sec. III, steps 1-15) on one Frame
 with PipelineOptions (default: the accurate profile). Deterministic for a seed: the same
 patches as `trailpatch auto` on that frame. Releases the GIL (threads run frames in parallel).)doc");
+
+  m.def(
+      "run_auto",
+      [](const Recording& rec, std::optional<PipelineOptions> options,
+         std::optional<std::vector<long long>> frames, int threads,
+         std::optional<std::string> thresholds) {
+        AutoRunOptions o;
+        if (options) o.pipeline = *options;
+        if (thresholds) o.thresholds = Thresholds::FromJsonFile(*thresholds);
+        if (frames) {
+          for (long long i : *frames) {
+            if (i < 0 || i >= static_cast<long long>(rec.size()))
+              ThrowError("run_auto", 0, "frames",
+                         "frame " + std::to_string(i) + " out of range: the recording has " +
+                             std::to_string(rec.size()) + " frames");
+            o.frames.push_back(static_cast<size_t>(i));
+          }
+          std::sort(o.frames.begin(), o.frames.end());
+          o.frames.erase(std::unique(o.frames.begin(), o.frames.end()), o.frames.end());
+          if (o.frames.empty()) ThrowError("run_auto", 0, "frames", "expected at least one frame");
+        }
+        o.threads = threads;
+        o.progress = false;
+        o.version = TRAILPATCH_VERSION;
+        AutoRunResult r;
+        {
+          py::gil_scoped_release release;
+          r = RunAuto(rec, o);
+        }
+        return py::make_tuple(ToPython(r.output), ToPython(r.timings));
+      },
+      py::arg("recording"), py::arg("options") = py::none(), py::arg("frames") = py::none(),
+      py::arg("threads") = 0, py::arg("thresholds") = py::none(),
+      R"doc(`trailpatch auto` on a Recording, in C++ on `threads` threads (0 = all cores): returns
+(output, timings), the two dicts the CLI writes to P.json and P.timings.json. frames: indices
+to process (default all); thresholds: a `trailpatch thresholds` file (--thresholds).)doc");
 
   m.def("read_auto", &ReadPatchTable, py::arg("path"), R"doc(
 The patches of a `trailpatch auto` (every frame's, in frame order) or `trailpatch human` output

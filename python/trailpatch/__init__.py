@@ -26,6 +26,7 @@ from ._trailpatch import (  # noqa: F401
     open_recording,
     process_frame,
     read_auto,
+    run_auto,
 )
 
 __all__ = [
@@ -41,4 +42,5 @@ __all__ = [
     "open_recording",
     "process_frame",
     "read_auto",
+    "run_auto",
 ]

@@ -248,3 +248,17 @@ def test_process_frame_and_read_auto_release_the_gil(recording, auto_output):
     assert _main_thread_steps_while(python_only) <= 2 * calls + 2
     assert _main_thread_steps_while(frames) > 20 * calls
     assert _main_thread_steps_while(tables) > 20 * calls
+
+
+def test_run_auto_is_the_cli_auto(recording, work):
+    out = work / "some.json"
+    run_cli("auto", "--recording", recording, "--out", out, "--frames", "1-3,8", "--profile",
+            "paper", "--threads", 2)
+    rec = tp.open_recording(str(recording))
+    output, timings = tp.run_auto(rec, tp.PipelineOptions("paper"), frames=[8, 3, 2, 1, 3],
+                                  threads=2)
+    assert output == json.loads(out.read_text())
+    assert timings["threads"] == 2 and len(timings["frames"]) == 4
+    with pytest.raises(tp.Error, match=r"^run_auto: frames: frame 30 out of range: the recording "
+                                       r"has 30 frames$"):
+        tp.run_auto(rec, frames=[0, 30])
