@@ -13,6 +13,7 @@
 #include "py_json.h"
 #include "trailpatch/patch/fit.h"
 #include "trailpatch/patch/serialize.h"
+#include "trailpatch/pipeline/options.h"
 #include "trailpatch/util/error.h"
 
 namespace py = pybind11;
@@ -171,7 +172,7 @@ fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trail
       "fit_patch",
       [](const PointArray& points, std::optional<std::string> center,
          std::optional<FitOptions> options, std::optional<Eigen::Vector3d> anchor, bool validate,
-         std::optional<bool> covariance) {
+         std::optional<bool> covariance, std::optional<py::dict> validation) {
         if (points.ndim() != 2 || points.shape(1) != 3)
           ThrowError("fit_patch", 0, "points",
                      "expected an N x 3 array, got " + std::to_string(points.ndim()) +
@@ -185,21 +186,31 @@ fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trail
         if (anchor && o.center != CenterMode::kRay)
           ThrowError("fit_patch", 0, "anchor", "only with center='ray'");
         CheckOrThrow(o, "fit_patch");
+        ValidationOptions v;
+        if (validation) {
+          // Read as a pipeline config's "validation" object (same keys, checks and messages).
+          PipelineOptions p;
+          p.UpdateFromJson(JsonReader(Json{{"validation", ToJson(*validation, "validation")}},
+                                      "fit_patch"));
+          v = p.validation;
+        }
         // Eigen::Vector3d is three packed doubles: a C-contiguous N x 3 float64 array is read
         // in place.
         const auto* p = reinterpret_cast<const Eigen::Vector3d*>(points.data());
         const size_t n = static_cast<size_t>(points.shape(0));
         const Eigen::Vector3d* a = anchor ? &*anchor : nullptr;
         py::gil_scoped_release release;
-        return validate ? FitAndValidatePatch(p, n, o, ValidationOptions(), nullptr, a)
+        return validate ? FitAndValidatePatch(p, n, o, v, nullptr, a)
                         : FitPatch(p, n, o, nullptr, a);
       },
       py::arg("points"), py::arg("center") = py::none(), py::arg("options") = py::none(),
       py::arg("anchor") = py::none(), py::arg("validate") = true,
-      py::arg("covariance") = py::none(),
+      py::arg("covariance") = py::none(), py::arg("validation") = py::none(),
       R"doc(Fits a curved contact patch (paper Sec. II) to N x 3 points [m] given in the sensor's
-frame, as `trailpatch fit` does: Steps 1-12, then the validation of Steps 13-15 (default
-thresholds) unless validate=False. center ('auto', 'free', 'centroid_line', 'ray') and
+frame, as `trailpatch fit` does: Steps 1-12, then the validation of Steps 13-15 unless
+validate=False (thresholds: the defaults, or `validation`, a dict with the keys of a pipeline
+config's "validation": min_curvature_per_m, max_curvature_per_m, max_residual_rms_m,
+check_coverage, min_coverage). center ('auto', 'free', 'centroid_line', 'ray') and
 covariance override `options` (a FitOptions; default FitOptions()); anchor: a point of the ray
 the vertex lies on with center='ray'. A float64 C-contiguous array is read without a copy.
 Returns a PatchFit; a failed fit is a status, not an exception.)doc");

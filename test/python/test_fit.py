@@ -121,3 +121,12 @@ def test_fit_option_errors(tmp_path, recording):
     cli = cli_error("auto", "--recording", recording, "--config", cfg, "--out", tmp_path / "x.json")
     assert str(e.value) == cli.replace(str(cfg), str(bad)).replace("fit.surface_order",
                                                                   "surface_order")
+
+
+def test_validation_thresholds():
+    pts = paraboloid(2.0, 5.0, n=100)
+    assert tp.fit_patch(pts).status == "ok"
+    assert tp.fit_patch(pts, validation={"max_curvature_per_m": 4.0}).status == "rejected_curvature"
+    assert tp.fit_patch(pts, validation={"max_curvature_per_m": 4.0}, validate=False).ok
+    with pytest.raises(tp.Error, match=r"^fit_patch: validation.max_residual: unknown key"):
+        tp.fit_patch(pts, validation={"max_residual": 0.1})
