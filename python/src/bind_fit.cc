@@ -50,11 +50,16 @@ void BindFit(py::module_& m) {
                                "sigma = axial_base_m + axial_quadratic_per_m (z - axial_offset_m)^2, "
                                "lateral sigma = lateral_px z / focal_px.")
       .def(py::init<>())
-      .def_readwrite("axial_base_m", &KinectNoiseModel::axial_base_m)
-      .def_readwrite("axial_quadratic_per_m", &KinectNoiseModel::axial_quadratic_per_m)
-      .def_readwrite("axial_offset_m", &KinectNoiseModel::axial_offset_m)
-      .def_readwrite("lateral_px", &KinectNoiseModel::lateral_px)
-      .def_readwrite("focal_px", &KinectNoiseModel::focal_px);
+      .def_readwrite("axial_base_m", &KinectNoiseModel::axial_base_m,
+                     "[m] Axial sigma at axial_offset_m.")
+      .def_readwrite("axial_quadratic_per_m", &KinectNoiseModel::axial_quadratic_per_m,
+                     "[1/m] Axial sigma growth with (z - axial_offset_m)^2.")
+      .def_readwrite("axial_offset_m", &KinectNoiseModel::axial_offset_m,
+                     "[m] Depth of the smallest axial sigma.")
+      .def_readwrite("lateral_px", &KinectNoiseModel::lateral_px,
+                     "[px] Lateral sigma.")
+      .def_readwrite("focal_px", &KinectNoiseModel::focal_px,
+                     "[px] Focal length turning lateral_px into metres.");
 
   py::class_<FitOptions>(m, "FitOptions", R"doc(
 Every option of the patch fit (patch/fit.h documents each field, its unit and default).
@@ -81,33 +86,54 @@ fit; every field is also an attribute. check() raises trailpatch.Error for inval
       .def(
           "check", [](const FitOptions& o) { CheckOrThrow(o, "FitOptions"); },
           "Raises trailpatch.Error naming the first invalid field.")
-      .def_readwrite("curvature_tolerance_per_m", &FitOptions::curvature_tolerance_per_m)
-      .def_readwrite("boundary_probability", &FitOptions::boundary_probability)
+      .def_readwrite("curvature_tolerance_per_m", &FitOptions::curvature_tolerance_per_m,
+                     "[1/m] Step 6 surface type tolerance (plane / cylindric below it).")
+      .def_readwrite("boundary_probability", &FitOptions::boundary_probability,
+                     "Step 7: probability the bounds contain (0.95).")
       .def_readwrite("viewpoint", &FitOptions::viewpoint,
                      "[m] Sensor position in the points' frame (the normal faces it).")
       .def_property(
           "center", [](const FitOptions& o) { return std::string(CenterModeName(o.center)); },
           [](FitOptions& o, const std::string& name) { o.center = CenterFromName("FitOptions", name); },
           "Vertex model: auto, free, centroid_line or ray.")
-      .def_readwrite("max_center_offset_ratio", &FitOptions::max_center_offset_ratio)
-      .def_readwrite("free_center_min_f", &FitOptions::free_center_min_f)
-      .def_readwrite("ray_kernel_m", &FitOptions::ray_kernel_m)
-      .def_readwrite("surface_order", &FitOptions::surface_order)
-      .def_readwrite("max_iterations", &FitOptions::max_iterations)
-      .def_readwrite("max_free_iterations", &FitOptions::max_free_iterations)
-      .def_readwrite("step_tolerance", &FitOptions::step_tolerance)
-      .def_readwrite("cost_tolerance", &FitOptions::cost_tolerance)
-      .def_readwrite("gradient_tolerance", &FitOptions::gradient_tolerance)
-      .def_readwrite("weighted", &FitOptions::weighted)
-      .def_readwrite("compute_covariance", &FitOptions::compute_covariance)
-      .def_readwrite("noise", &FitOptions::noise)
-      .def_readwrite("min_extent_m", &FitOptions::min_extent_m)
-      .def_readwrite("min_aspect", &FitOptions::min_aspect)
-      .def_readwrite("depth_jump_min_gap_m", &FitOptions::depth_jump_min_gap_m)
-      .def_readwrite("depth_jump_gap_fraction", &FitOptions::depth_jump_gap_fraction)
-      .def_readwrite("depth_jump_min_side_points", &FitOptions::depth_jump_min_side_points)
-      .def_readwrite("coverage_cells_per_axis", &FitOptions::coverage_cells_per_axis)
-      .def_readwrite("coverage_min_points_per_cell", &FitOptions::coverage_min_points_per_cell)
+      .def_readwrite("max_center_offset_ratio", &FitOptions::max_center_offset_ratio,
+                     "[1] center 'auto': free vertex offset limit, in units of rho.")
+      .def_readwrite("free_center_min_f", &FitOptions::free_center_min_f,
+                     "[1] center 'auto': F statistic the free vertex must reach.")
+      .def_readwrite("ray_kernel_m", &FitOptions::ray_kernel_m,
+                     "[m] center 'ray': Gaussian weight about the vertex guess (0: unweighted).")
+      .def_readwrite("surface_order", &FitOptions::surface_order,
+                     "2 (the paraboloid, LM) or 3, 4 (a jet; center 'ray' only).")
+      .def_readwrite("max_iterations", &FitOptions::max_iterations,
+                     "LM iterations per solve (centroid-line model).")
+      .def_readwrite("max_free_iterations", &FitOptions::max_free_iterations,
+                     "LM iterations of the free refinement.")
+      .def_readwrite("step_tolerance", &FitOptions::step_tolerance,
+                     "[1] Stop: scaled step (rho of vertex travel, rad).")
+      .def_readwrite("cost_tolerance", &FitOptions::cost_tolerance,
+                     "[1] Stop: relative cost decrease of an accepted step.")
+      .def_readwrite("gradient_tolerance", &FitOptions::gradient_tolerance,
+                     "[1] Stop: Newton decrement relative to the cost.")
+      .def_readwrite("weighted", &FitOptions::weighted,
+                     "IROS 2011 weighted fit with the noise model.")
+      .def_readwrite("compute_covariance", &FitOptions::compute_covariance,
+                     "Step 10: the covariance of (k, r, c).")
+      .def_readwrite("noise", &FitOptions::noise,
+                     "KinectNoiseModel: point covariances for weighted / covariance.")
+      .def_readwrite("min_extent_m", &FitOptions::min_extent_m,
+                     "[m] Degenerate (coincident) below this RMS spread.")
+      .def_readwrite("min_aspect", &FitOptions::min_aspect,
+                     "[1] Degenerate (collinear) below this in-plane aspect ratio.")
+      .def_readwrite("depth_jump_min_gap_m", &FitOptions::depth_jump_min_gap_m,
+                     "[m] Step 3: smallest depth gap that is a jump.")
+      .def_readwrite("depth_jump_gap_fraction", &FitOptions::depth_jump_gap_fraction,
+                     "[1] Step 3: a jump is also this fraction of the depth range.")
+      .def_readwrite("depth_jump_min_side_points", &FitOptions::depth_jump_min_side_points,
+                     "Step 3: points needed on each side of a gap.")
+      .def_readwrite("coverage_cells_per_axis", &FitOptions::coverage_cells_per_axis,
+                     "Step 9: coverage grid cells per axis.")
+      .def_readwrite("coverage_min_points_per_cell", &FitOptions::coverage_min_points_per_cell,
+                     "Step 9: points that make a cell good.")
       .def("__repr__", [](const FitOptions& o) {
         return "trailpatch.FitOptions(**" + FitOptionsToJson(o).dump() + ")";
       });
@@ -116,8 +142,11 @@ fit; every field is also an attribute. check() raises trailpatch.Error for inval
 A fitted patch and how the fit went. status is 'ok', a failure (too_few_points, degenerate,
 depth_jump, not_converged, ...) or a validation rejection; the patch fields are zeros when the
 fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trailpatch fit --json`.)doc")
-      .def_property_readonly("status", [](const PatchFit& f) { return FitStatusName(f.status); })
-      .def_property_readonly("ok", &PatchFit::ok)
+      .def_property_readonly(
+          "status", [](const PatchFit& f) { return FitStatusName(f.status); },
+          "ok, too_few_points, non_finite_input, degenerate, depth_jump, not_converged, or a "
+          "validation rejection: rejected_curvature, rejected_residual, rejected_coverage.")
+      .def_property_readonly("ok", &PatchFit::ok, "status == 'ok'.")
       .def_property_readonly("kmin", [](const PatchFit& f) { return f.patch.kmin(); }, "[1/m]")
       .def_property_readonly("kmax", [](const PatchFit& f) { return f.patch.kmax(); }, "[1/m]")
       .def_property_readonly("k", [](const PatchFit& f) -> Eigen::Vector2d { return f.patch.k; },
@@ -132,16 +161,26 @@ fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trail
                              "3 x 3 world_from_local rotation.")
       .def_property_readonly("d", [](const PatchFit& f) -> Eigen::Vector2d { return f.patch.d; },
                              "[m] Boundary half-sizes (dx, dy).")
-      .def_property_readonly("surface", [](const PatchFit& f) { return SurfaceTypeName(f.patch.surface); })
-      .def_property_readonly("boundary", [](const PatchFit& f) { return BoundaryTypeName(f.patch.boundary); })
+      .def_property_readonly(
+          "surface", [](const PatchFit& f) { return SurfaceTypeName(f.patch.surface); },
+          "elliptic, hyperbolic, cylindric, circular or plane (Step 6).")
+      .def_property_readonly(
+          "boundary", [](const PatchFit& f) { return BoundaryTypeName(f.patch.boundary); },
+          "ellipse, circle or rectangle (Step 7).")
       .def_readonly("residual_rms_m", &PatchFit::residual_rms_m, "[m] Euclidean RMS (Step 14).")
-      .def_readonly("algebraic_rms_m", &PatchFit::algebraic_rms_m)
+      .def_readonly("algebraic_rms_m", &PatchFit::algebraic_rms_m,
+                     "[m] RMS of the algebraic residuals (unweighted).")
       .def_readonly("coverage", &PatchFit::coverage, "Good / counted cells (Step 15).")
-      .def_readonly("coverage_good_cells", &PatchFit::coverage_good_cells)
-      .def_readonly("coverage_cells", &PatchFit::coverage_cells)
-      .def_readonly("num_points", &PatchFit::num_points)
-      .def_readonly("iterations", &PatchFit::iterations)
-      .def_readonly("center_on_centroid_line", &PatchFit::center_on_centroid_line)
+      .def_readonly("coverage_good_cells", &PatchFit::coverage_good_cells,
+                     "Step 15: cells with enough points.")
+      .def_readonly("coverage_cells", &PatchFit::coverage_cells,
+                     "Step 15: cells counted (inside the boundary).")
+      .def_readonly("num_points", &PatchFit::num_points,
+                     "Points the fit used.")
+      .def_readonly("iterations", &PatchFit::iterations,
+                     "LM iterations over all solves (0 for a jet).")
+      .def_readonly("center_on_centroid_line", &PatchFit::center_on_centroid_line,
+                     "The vertex stayed on the centroid line.")
       .def_property_readonly(
           "covariance",
           [](const PatchFit& f) -> std::optional<Eigen::Matrix<double, 8, 8>> {
@@ -150,7 +189,8 @@ fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trail
           },
           "8 x 8 covariance of (kx, ky, rx, ry, rz, cx, cy, cz) [1/m, rad, m], or None when not "
           "computed (covariance=True).")
-      .def_readonly("covariance_rank", &PatchFit::covariance_rank)
+      .def_readonly("covariance_rank", &PatchFit::covariance_rank,
+                     "Rank of covariance (0 when not computed).")
       .def_property_readonly(
           "normal_covariance",
           [](const PatchFit& f) -> std::optional<Eigen::Matrix3d> {

@@ -89,7 +89,9 @@ config `auto` writes into its output; from_json(path) reads a config file.)doc")
           "Applies a thresholds file from `trailpatch thresholds` (phi_d, phi_g, kappa), as "
           "`auto --thresholds` does.")
       .def("check", &CheckOrThrow, "Raises trailpatch.Error naming the first invalid field.")
-      .def_readonly("profile", &PipelineOptions::profile)
+      .def_readonly("profile", &PipelineOptions::profile,
+                    "accurate or paper: the profile the options started from (update(profile=...) "
+                    "resets to another).")
       .def_readwrite("fit", &PipelineOptions::fit,
                      "The step-12 FitOptions (a reference: options.fit.center = 'ray' changes "
                      "these options; checked by check() and process_frame).")
@@ -117,14 +119,15 @@ config `auto` writes into its output; from_json(path) reads a config file.)doc")
 The pipeline on one frame: seed counts per step, stage timings and every fitted patch.
 to_dict() is the frame's object in `trailpatch auto`'s output; patches_table() its patches as
 columns, exactly as read_auto() gives them for that output.)doc")
-      .def_readonly("frame", &FrameResult::frame)
-      .def_readonly("timestamp_s", &FrameResult::timestamp_s)
+      .def_readonly("frame", &FrameResult::frame, "The frame's index in its recording.")
+      .def_readonly("timestamp_s", &FrameResult::timestamp_s, "Depth timestamp [s].")
       .def_readonly("processed", &FrameResult::processed,
                     "False when the frame has no gravity (skip_reason says why).")
-      .def_readonly("skip_reason", &FrameResult::skip_reason)
-      .def_readonly("gravity", &FrameResult::gravity_in_cam)
-      .def_property_readonly("gravity_source",
-                             [](const FrameResult& r) { return ToString(r.gravity_source); })
+      .def_readonly("skip_reason", &FrameResult::skip_reason, "Why not processed ('' when it was).")
+      .def_readonly("gravity", &FrameResult::gravity_in_cam, "Unit gravity in the camera frame.")
+      .def_property_readonly(
+          "gravity_source", [](const FrameResult& r) { return ToString(r.gravity_source); },
+          "imu_orientation, accelerometer, ground_plane or none.")
       .def_readonly("fixation_point", &FrameResult::fixation_point, "[m] Step 5.")
       .def_property_readonly(
           "seeds",

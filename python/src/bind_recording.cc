@@ -142,15 +142,16 @@ rec[i] decodes frame i (negative i from the end) into a Frame; iterating decodes
             return std::make_shared<Frame>(rec.Read(k));
           },
           py::arg("i"), "Decodes frame i; raises trailpatch.Error for a frame that cannot be read.")
-      .def_property_readonly("path", &Recording::path)
-      .def_property_readonly("format", &Recording::format)
-      .def_property_readonly("sensor", &Recording::sensor)
+      .def_property_readonly("path", &Recording::path, "The directory it was opened from.")
+      .def_property_readonly("format", &Recording::format, "trailpatch, tum, pclzf, pcd or tiff.")
+      .def_property_readonly("sensor", &Recording::sensor, "The sensor the recording names.")
       .def_property_readonly(
           "intrinsics", [](const Recording& r) { return IntrinsicsDict(r.intrinsics()); },
           "The recording's intrinsics (dict of width, height, fx, fy, cx, cy).")
-      .def_property_readonly("duration_s", &Recording::duration_s)
-      .def_property_readonly("frame_rate_hz", &Recording::frame_rate_hz)
-      .def_property_readonly("depth_scale_m", &Recording::depth_scale_m)
+      .def_property_readonly("duration_s", &Recording::duration_s, "[s] First to last frame.")
+      .def_property_readonly("frame_rate_hz", &Recording::frame_rate_hz, "[Hz] Mean frame rate.")
+      .def_property_readonly("depth_scale_m", &Recording::depth_scale_m,
+                             "Metres per raw depth unit (0 for float depth).")
       .def_property_readonly(
           "timestamps",
           [](const Recording& r) {
