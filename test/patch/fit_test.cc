@@ -310,6 +310,52 @@ TEST(FitDegenerate, DepthJump) {
   EXPECT_EQ(jumps, 0);
 }
 
+// Step 3's test is stated on the sorted depths along the viewing ray of the centroid: a gap of
+// at least max(depth_jump_min_gap_m, depth_jump_gap_fraction * range) between consecutive depths
+// with at least depth_jump_min_side_points on each side. The fit finds it without sorting; this
+// reference sorts. Clusters of random sizes, spreads and gaps around the limit, with the default
+// fraction (a few buckets) and a tiny one (the sorting path).
+TEST(FitDegenerate, DepthJumpEqualsTheSortedDefinition) {
+  Rng rng(test::BaseSeed(), 18);
+  int jumps = 0, trials = 0;
+  for (double fraction : {0.5, 0.2, 0.001}) {
+    FitOptions o;
+    o.depth_jump_gap_fraction = fraction;
+    o.depth_jump_min_gap_m = fraction < 0.01 ? 0.002 : 0.02;
+    for (int trial = 0; trial < 400; ++trial, ++trials) {
+      std::vector<Eigen::Vector3d> pts;
+      const int clusters = 1 + static_cast<int>(rng.Below(4));
+      double z = 1.2;
+      for (int c = 0; c < clusters; ++c) {
+        const int m = 1 + static_cast<int>(rng.Below(30));
+        const double spread = rng.Uniform(0.0, 0.05);
+        for (int i = 0; i < m; ++i)
+          pts.push_back({rng.Uniform(-0.08, 0.08), rng.Uniform(-0.08, 0.08), z + rng.Uniform(0, spread)});
+        z += spread + rng.Uniform(0.0, 0.12);
+      }
+      if (pts.size() < 10) continue;
+      // The reference, along the viewpoint's ray through the centroid (FitOptions::viewpoint 0).
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
+      for (const auto& p : pts) m += p;
+      m /= static_cast<double>(pts.size());
+      const Eigen::Vector3d v = m.normalized();
+      std::vector<double> s;
+      for (const auto& p : pts) s.push_back((p - m).dot(v));
+      std::sort(s.begin(), s.end());
+      const double limit = std::max(o.depth_jump_min_gap_m, fraction * (s.back() - s.front()));
+      const size_t side = static_cast<size_t>(o.depth_jump_min_side_points);
+      bool jump = false;
+      for (size_t j = side - 1; j + side < s.size(); ++j) jump |= s[j + 1] - s[j] >= limit;
+      jumps += jump;
+      EXPECT_EQ(FitPatch(pts, o).status == FitStatus::kDepthJump, jump)
+          << "fraction " << fraction << " trial " << trial;
+    }
+  }
+  // Both answers occur often enough for the comparison to mean something.
+  EXPECT_GT(jumps, trials / 10);
+  EXPECT_LT(jumps, trials * 9 / 10);
+}
+
 TEST(FitDegenerate, NotConvergedKeepsOutputsFinite) {
   Rng rng(test::BaseSeed(), 17);
   const Patch truth = test::RandomPatch(SurfaceType::kHyperbolic, &rng);

@@ -469,19 +469,56 @@ LmResult Solve(const Model& model, const Neighbourhood& nb, const Eigen::Matrix3
 
 // --- Steps 1-4 ----------------------------------------------------------------------------
 
+// A gap of at least `limit` between consecutive depths, with at least `side` points on each side.
+// Without sorting: in buckets of width `limit` over the depth range, two depths of one bucket are
+// less than `limit` apart, so such a gap can only lie between one non-empty bucket's largest depth
+// and the next non-empty bucket's smallest. With the default gap fraction (a gap must be half the
+// range) there are at most three buckets: O(n) instead of a sort of the n depths.
 FitStatus DepthJump(const Neighbourhood& nb, const FitOptions& options) {
   const Eigen::Vector3d ray = -nb.viewpoint_c;  // Viewpoint -> centroid.
   const double len = ray.norm();
   if (!(len > 0.0)) return FitStatus::kOk;
   const Eigen::Vector3d v = ray / len;
   SmallBuffer<double> s(nb.n);
-  for (size_t i = 0; i < nb.n; ++i) s[i] = nb.q[i].dot(v);
-  std::sort(s.data(), s.data() + nb.n);
-  const double range = s[nb.n - 1] - s[0];
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < nb.n; ++i) {
+    s[i] = nb.q[i].dot(v);
+    lo = std::min(lo, s[i]);
+    hi = std::max(hi, s[i]);
+  }
+  const double range = hi - lo;
   const double limit = std::max(options.depth_jump_min_gap_m, options.depth_jump_gap_fraction * range);
   const size_t side = static_cast<size_t>(std::max(1, options.depth_jump_min_side_points));
-  for (size_t j = side - 1; j + side < nb.n; ++j)
-    if (s[j + 1] - s[j] >= limit) return FitStatus::kDepthJump;
+  if (nb.n < 2 * side || !(range >= limit) || !(limit > 0.0)) return FitStatus::kOk;
+  const size_t buckets = static_cast<size_t>(range / limit) + 1;
+  if (buckets > nb.n) {  // A tiny gap fraction: sorting is cheaper.
+    std::sort(s.data(), s.data() + nb.n);
+    for (size_t j = side - 1; j + side < nb.n; ++j)
+      if (s[j + 1] - s[j] >= limit) return FitStatus::kDepthJump;
+    return FitStatus::kOk;
+  }
+  struct Bucket {
+    double min = std::numeric_limits<double>::infinity();
+    double max = -std::numeric_limits<double>::infinity();
+    size_t count = 0;
+  };
+  SmallBuffer<Bucket> b(buckets);
+  for (size_t k = 0; k < buckets; ++k) b[k] = Bucket();
+  for (size_t i = 0; i < nb.n; ++i) {
+    const size_t k = std::min(buckets - 1, static_cast<size_t>((s[i] - lo) / limit));
+    b[k].min = std::min(b[k].min, s[i]);
+    b[k].max = std::max(b[k].max, s[i]);
+    ++b[k].count;
+  }
+  size_t below = 0;  // Points in the buckets before the current one.
+  double prev_max = 0.0;
+  for (size_t k = 0; k < buckets; ++k) {
+    if (b[k].count == 0) continue;
+    if (below >= side && nb.n - below >= side && b[k].min - prev_max >= limit)
+      return FitStatus::kDepthJump;
+    below += b[k].count;
+    prev_max = b[k].max;
+  }
   return FitStatus::kOk;
 }
 
