@@ -39,17 +39,6 @@ py::object ImageView(const Image<Pixel>& image, int channels, py::handle owner) 
   return View<T>(data, {image.height, w, c}, {t * w * c, t * c, t}, owner);
 }
 
-py::dict IntrinsicsDict(const Intrinsics& k) {
-  py::dict d;
-  d["width"] = k.width;
-  d["height"] = k.height;
-  d["fx"] = k.fx;
-  d["fy"] = k.fy;
-  d["cx"] = k.cx;
-  d["cy"] = k.cy;
-  return d;
-}
-
 py::array Vector3(const Eigen::Vector3d& v) {
   py::array_t<double> a(3);
   for (int i = 0; i < 3; ++i) a.mutable_at(i) = v[i];
@@ -94,7 +83,7 @@ Arrays are read-only views of the frame's memory (no copy); np.array(f.depth) gi
           [](py::object self) { return ImageView<uint8_t>(self.cast<const Frame&>().rgb, 3, self); },
           "H x W x 3 uint8 colour (a read-only view), or None when the recording has none.")
       .def_property_readonly(
-          "intrinsics", [](const Frame& f) { return IntrinsicsDict(f.intrinsics); },
+          "intrinsics", [](const Frame& f) { return ToPython(f.intrinsics.ToJson()); },
           "Pinhole intrinsics: dict of width, height [px], fx, fy, cx, cy [px].")
       .def_property_readonly(
           "gravity", [](const Frame& f) { return Vector3(f.gravity_in_cam); },
@@ -146,7 +135,7 @@ rec[i] decodes frame i (negative i from the end) into a Frame; iterating decodes
       .def_property_readonly("format", &Recording::format, "trailpatch, tum, pclzf, pcd or tiff.")
       .def_property_readonly("sensor", &Recording::sensor, "The sensor the recording names.")
       .def_property_readonly(
-          "intrinsics", [](const Recording& r) { return IntrinsicsDict(r.intrinsics()); },
+          "intrinsics", [](const Recording& r) { return ToPython(r.intrinsics().ToJson()); },
           "The recording's intrinsics (dict of width, height, fx, fy, cx, cy).")
       .def_property_readonly("duration_s", &Recording::duration_s, "[s] First to last frame.")
       .def_property_readonly("frame_rate_hz", &Recording::frame_rate_hz, "[Hz] Mean frame rate.")

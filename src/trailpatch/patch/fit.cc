@@ -502,8 +502,7 @@ FitStatus DepthJump(const Neighbourhood& nb, const FitOptions& options) {
     double max = -std::numeric_limits<double>::infinity();
     size_t count = 0;
   };
-  SmallBuffer<Bucket> b(buckets);
-  for (size_t k = 0; k < buckets; ++k) b[k] = Bucket();
+  SmallBuffer<Bucket> b(buckets);  // Default-constructed: empty.
   for (size_t i = 0; i < nb.n; ++i) {
     const size_t k = std::min(buckets - 1, static_cast<size_t>((s[i] - lo) / limit));
     b[k].min = std::min(b[k].min, s[i]);
@@ -695,7 +694,7 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
   using Basis = Eigen::Matrix<double, kMaxP, 1>;
   const int P = 6 + kHigherTerms[std::clamp(surface_order, 2, 4)];  // Terms used.
   const double rho = nb.rho;
-  auto Basis_ = [](const Eigen::Vector3d& p) {
+  auto basis = [](const Eigen::Vector3d& p) {
     const double x = p.x(), y = p.y(), xx = x * x, xy = x * y, yy = y * y;
     Basis phi;
     phi.head<6>() << 0.5 * xx, xy, 0.5 * yy, x, y, 1.0;
@@ -710,7 +709,7 @@ bool JetAtRay(const Neighbourhood& nb, const double* w, int surface_order,
                                                                        kMaxP + 1);
   for (size_t i = 0; i < nb.n; ++i) {
     const Eigen::Vector3d p = frame.transpose() * (nb.q[i] - origin) / rho;
-    const Basis phi = Basis_(p);
+    const Basis phi = basis(p);
     if (residuals) {
       rows.row(i).head<kMaxP>() = phi.transpose();
       rows(i, kMaxP) = p.z();
