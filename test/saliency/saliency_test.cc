@@ -93,7 +93,6 @@ TEST(Saliency, SeedsArePointsWithinRofTheFixationPoint) {
   for (const Seed& s : r.seeds) {
     EXPECT_LE(s.fixation_distance_m, 0.7f + 1e-6f);
     EXPECT_EQ(s.point, c.at(s.pixel.x(), s.pixel.y()));
-    EXPECT_FLOAT_EQ(s.pixel_full.x(), 2 * s.pixel.x() + 0.5f);
   }
   const SaliencyCounts& n = r.counts;
   EXPECT_EQ(n.roi_seeds, n.no_normal + n.removed_don + n.removed_dong + n.kept);

@@ -147,10 +147,8 @@ FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d
     const Eigen::Vector2i d = DownsampledPixel(out.seed_pixel.x(), out.seed_pixel.y(), factor);
     const OrganizedCloud& down = frame.pre.down_cloud;
     if (d.x() < down.width && d.y() < down.height) {
-      SaliencyOptions so = options.saliency;
-      so.downsample_factor = factor;
       const Seed s = EvaluatePixel(down, frame.pre.down_intrinsics, frame.down_moments,
-                                   frame.gravity_in_cam, d.x(), d.y(), so);
+                                   frame.gravity_in_cam, d.x(), d.y(), options.saliency);
       if (std::isfinite(s.don_deg)) {
         out.has_don = true;
         out.don_deg = s.don_deg;

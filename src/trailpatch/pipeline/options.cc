@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "trailpatch/patch/fit_option_tables.h"
 #include "trailpatch/patch/serialize.h"
+#include "trailpatch/util/option_json.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
@@ -24,134 +26,42 @@ PipelineOptions PipelineOptions::ForProfile(const std::string& name) {
   return o;
 }
 
-bool PipelineOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!preprocess.Check(why) || !saliency.Check(why) || !neighbourhood.Check(why) ||
-      !fit.Check(why) || !validation.Check(why))
-    return false;
-  if (!IsProfile(profile)) return fail("profile must be accurate or paper, got '" + profile + "'");
-  if (max_seeds < 1) return fail("max_seeds (n_s) must be >= 1");
-  if (patch_smoothing_px < 0 || patch_smoothing_px > kMaxSmoothingPx)
-    return fail("patch_smoothing_px must be in [0, 3]");
-  if (saliency.downsample_factor != preprocess.downsample.factor)
-    return fail("saliency.downsample_factor must equal downsample.factor");
-  return true;
+// The config's layout: the preprocess and saliency groups sit at the top level ("bilateral",
+// "downsample", "fixation", "normals", "don_max_deg", "dong_max_deg").
+const OptionTableOf<PipelineOptions>& PipelineOptions::Table() {
+  using O = PipelineOptions;
+  static const auto t =
+      OptionTableOf<O>("")
+          .String("profile", &O::profile, {"accurate", "paper"})
+          .Enum("patch_cloud", &O::patch_cloud, &PatchCloudName, &ParsePatchCloud,
+                {"filtered", "raw"})
+          .Int("patch_smoothing_px", &O::patch_smoothing_px, Range::Closed(0, kMaxSmoothingPx),
+               "px")
+          .Group("", &O::preprocess, PreprocessOptions::Table())
+          .Group("", &O::saliency, SaliencyOptions::Table())
+          .Int("max_seeds", &O::max_seeds, Range::AtLeast(1), "(n_s)")
+          .Group("neighbourhood", &O::neighbourhood, NeighbourhoodOptions::Table())
+          .Group("fit", &O::fit, FitOptionsTable())
+          .Group("validation", &O::validation, ValidationOptionsTable())
+          .UInt64("seed", &O::seed);
+  return t;
 }
 
-Json PipelineOptions::ToJson() const {
-  const auto& b = preprocess.bilateral;
-  const auto& fx = saliency.fixation;
-  const auto& n = saliency.normals;
-  const auto& h = neighbourhood;
-  const auto& v = validation;
-  return Json{
-      {"profile", profile},
-      {"patch_cloud", PatchCloudName(patch_cloud)},
-      {"patch_smoothing_px", patch_smoothing_px},
-      {"bilateral", {{"sigma_s_px", b.sigma_s_px}, {"sigma_r_m", b.sigma_r_m}}},
-      {"downsample", {{"factor", preprocess.downsample.factor}}},
-      {"fixation", {{"l_d_m", fx.l_d_m}, {"l_f_m", fx.l_f_m}, {"roi_radius_m", fx.roi_radius_m}}},
-      {"normals",
-       {{"radius_m", n.radius_m},
-        {"focal_px", n.focal_px},
-        {"min_valid_fraction", n.min_valid_fraction},
-        {"min_valid_points", n.min_valid_points},
-        {"min_half_window_px", n.min_half_window_px}}},
-      {"don_max_deg", saliency.don_max_deg},
-      {"dong_max_deg", saliency.dong_max_deg},
-      {"max_seeds", max_seeds},
-      {"neighbourhood",
-       {{"radius_m", h.radius_m},
-        {"max_points", h.max_points},
-        {"min_edge_m", h.min_edge_m},
-        {"edge_footprints", h.edge_footprints},
-        {"max_gap_px", h.max_gap_px},
-        {"max_half_window_px", h.max_half_window_px},
-        {"max_trials_per_point", h.max_trials_per_point}}},
-      {"fit", FitOptionsToJson(fit)},
-      {"validation",
-       {{"min_curvature_per_m", v.min_curvature_per_m},
-        {"max_curvature_per_m", v.max_curvature_per_m},
-        {"max_residual_rms_m", v.max_residual_rms_m},
-        {"check_coverage", v.check_coverage},
-        {"min_coverage", v.min_coverage}}},
-      {"seed", seed}};
+bool PipelineOptions::Check(std::string* why) const {
+  return Table().Check(*this, why) && neighbourhood.Check(why) && fit.Check(why) &&
+         validation.Check(why);
 }
+
+Json PipelineOptions::ToJson() const { return OptionsToJson(*this, Table()); }
 
 void PipelineOptions::UpdateFromJson(const JsonReader& j) {
-  j.RejectUnknownKeys({"profile", "patch_cloud", "patch_smoothing_px", "bilateral", "downsample", "fixation",
-                       "normals", "don_max_deg", "dong_max_deg", "max_seeds", "neighbourhood",
-                       "fit", "validation", "seed"});
+  // A profile first resets every field to that profile's; the object's other keys then apply.
   if (j.Has("profile")) {
     const std::string name = j["profile"].String();
     if (!IsProfile(name)) j["profile"].Fail("expected accurate or paper, got '" + name + "'");
     *this = ForProfile(name);
   }
-  if (j.Has("patch_cloud") && !ParsePatchCloud(j["patch_cloud"].String(), &patch_cloud))
-    j["patch_cloud"].Fail("expected filtered or raw");
-  GetIfPresent(j, "patch_smoothing_px", &patch_smoothing_px);
-  if (j.Has("bilateral")) {
-    const JsonReader b = j["bilateral"];
-    b.RejectUnknownKeys({"sigma_s_px", "sigma_r_m"});
-    GetIfPresent(b, "sigma_s_px", &preprocess.bilateral.sigma_s_px);
-    GetIfPresent(b, "sigma_r_m", &preprocess.bilateral.sigma_r_m);
-  }
-  if (j.Has("downsample")) {
-    const JsonReader d = j["downsample"];
-    d.RejectUnknownKeys({"factor"});
-    GetIfPresent(d, "factor", &preprocess.downsample.factor);
-    saliency.downsample_factor = preprocess.downsample.factor;
-  }
-  if (j.Has("fixation")) {
-    const JsonReader f = j["fixation"];
-    f.RejectUnknownKeys({"l_d_m", "l_f_m", "roi_radius_m"});
-    GetIfPresent(f, "l_d_m", &saliency.fixation.l_d_m);
-    GetIfPresent(f, "l_f_m", &saliency.fixation.l_f_m);
-    GetIfPresent(f, "roi_radius_m", &saliency.fixation.roi_radius_m);
-  }
-  if (j.Has("normals")) {
-    const JsonReader n = j["normals"];
-    n.RejectUnknownKeys({"radius_m", "focal_px", "min_valid_fraction", "min_valid_points",
-                         "min_half_window_px"});
-    auto& o = saliency.normals;
-    GetIfPresent(n, "radius_m", &o.radius_m);
-    GetIfPresent(n, "focal_px", &o.focal_px);
-    GetIfPresent(n, "min_valid_fraction", &o.min_valid_fraction);
-    GetIfPresent(n, "min_valid_points", &o.min_valid_points);
-    GetIfPresent(n, "min_half_window_px", &o.min_half_window_px);
-  }
-  GetIfPresent(j, "don_max_deg", &saliency.don_max_deg);
-  GetIfPresent(j, "dong_max_deg", &saliency.dong_max_deg);
-  GetIfPresent(j, "max_seeds", &max_seeds);
-  if (j.Has("neighbourhood")) {
-    const JsonReader h = j["neighbourhood"];
-    h.RejectUnknownKeys({"radius_m", "max_points", "min_edge_m", "edge_footprints", "max_gap_px",
-                         "max_half_window_px", "max_trials_per_point"});
-    auto& o = neighbourhood;
-    GetIfPresent(h, "radius_m", &o.radius_m);
-    GetIfPresent(h, "max_points", &o.max_points);
-    GetIfPresent(h, "min_edge_m", &o.min_edge_m);
-    GetIfPresent(h, "edge_footprints", &o.edge_footprints);
-    GetIfPresent(h, "max_gap_px", &o.max_gap_px);
-    GetIfPresent(h, "max_half_window_px", &o.max_half_window_px);
-    GetIfPresent(h, "max_trials_per_point", &o.max_trials_per_point);
-  }
-  if (j.Has("fit")) UpdateFitOptionsFromJson(j["fit"], &fit);
-  if (j.Has("validation")) {
-    const JsonReader v = j["validation"];
-    v.RejectUnknownKeys({"min_curvature_per_m", "max_curvature_per_m", "max_residual_rms_m",
-                         "check_coverage", "min_coverage"});
-    auto& o = validation;
-    GetIfPresent(v, "min_curvature_per_m", &o.min_curvature_per_m);
-    GetIfPresent(v, "max_curvature_per_m", &o.max_curvature_per_m);
-    GetIfPresent(v, "max_residual_rms_m", &o.max_residual_rms_m);
-    GetIfPresent(v, "check_coverage", &o.check_coverage);
-    GetIfPresent(v, "min_coverage", &o.min_coverage);
-  }
-  GetIfPresent(j, "seed", &seed);
+  UpdateOptionsFromJson(j, Table(), this);
   std::string why;
   if (!Check(&why)) j.Fail(why);
 }

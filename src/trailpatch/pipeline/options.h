@@ -55,6 +55,7 @@ struct PipelineOptions {
   static bool IsProfile(const std::string& name);  // "accurate" or "paper".
 
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<PipelineOptions>& Table();  // Names, units, ranges; the config keys.
   // Every resolved value (written into each output so a result says how it was made).
   Json ToJson() const;
   // Overrides the fields present in `j`; unknown keys are errors naming the key. A "profile" key

@@ -127,7 +127,7 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
     }
     AutoPatch p;
     p.frame = frame.index;
-    p.pixel = s.pixel_full;
+    p.pixel = FullResolutionPixel(s.pixel.x(), s.pixel.y(), options.preprocess.downsample.factor);
     p.seed_point = s.point;
     p.don_deg = s.don_deg;
     p.dong_deg = s.dong_deg;

@@ -97,17 +97,15 @@ void ValidDepthBitRange(const float* z, size_t n, int32_t* lo, int32_t* hi) {
 
 }  // namespace
 
-bool BilateralOptions::Check(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(std::isfinite(sigma_s_px) && sigma_s_px >= 1.0 && sigma_s_px <= 1000.0))
-    return fail("bilateral.sigma_s_px must be in [1, 1000] px");
-  if (!(std::isfinite(sigma_r_m) && sigma_r_m >= 1e-4 && sigma_r_m <= 100.0))
-    return fail("bilateral.sigma_r_m must be in [0.0001, 100] m");
-  return true;
+const OptionTableOf<BilateralOptions>& BilateralOptions::Table() {
+  using O = BilateralOptions;
+  static const auto t = OptionTableOf<O>("bilateral")
+                            .Real("sigma_s_px", &O::sigma_s_px, Range::Closed(1, 1000), "px")
+                            .Real("sigma_r_m", &O::sigma_r_m, Range::Closed(1e-4, 100), "m");
+  return t;
 }
+
+bool BilateralOptions::Check(std::string* why) const { return Table().Check(*this, why); }
 
 DepthImage BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& options) {
   DepthImage out;

@@ -24,6 +24,8 @@
 
 #include <string>
 
+#include "trailpatch/util/option_table.h"
+
 #include "trailpatch/sensor/image.h"
 
 namespace trailpatch {
@@ -35,6 +37,7 @@ struct BilateralOptions {
   double sigma_s_px = 15.0;  // [px of the input image] Spatial standard deviation (grid cell side).
   double sigma_r_m = 0.05;   // [m] Range (depth) standard deviation (grid cell depth).
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<BilateralOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };
 
 // Largest bilateral grid we agree to allocate (cells; 8 bytes each, twice). A depth range of

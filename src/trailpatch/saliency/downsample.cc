@@ -48,11 +48,13 @@ inline float Median4(float a, float b, float c, float d) {
 
 }  // namespace
 
-bool DownsampleOptions::Check(std::string* why) const {
-  if (factor >= 1 && factor <= 8) return true;
-  if (why) *why = "downsample.factor must be in 1..8";
-  return false;
+const OptionTableOf<DownsampleOptions>& DownsampleOptions::Table() {
+  static const auto t = OptionTableOf<DownsampleOptions>("downsample")
+                            .Int("factor", &DownsampleOptions::factor, Range::Closed(1, 8));
+  return t;
 }
+
+bool DownsampleOptions::Check(std::string* why) const { return Table().Check(*this, why); }
 
 DepthImage MedianDownsample(const DepthImage& depth, const DownsampleOptions& options) {
   DepthImage out;

@@ -18,6 +18,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "trailpatch/util/option_table.h"
+
 #include "trailpatch/sensor/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 
@@ -26,6 +28,7 @@ namespace trailpatch {
 struct DownsampleOptions {
   int factor = 2;  // [px] Block side; the paper's 2x2 (640x480 -> 320x240). 1..8.
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<DownsampleOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };
 
 // Throws Error for bad options or an input smaller than one block.

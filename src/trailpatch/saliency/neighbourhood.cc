@@ -369,27 +369,26 @@ Neighbourhood Find(const Source& cloud, const Intrinsics& k, const Eigen::Vector
 
 }  // namespace
 
+// `seed` is not a config key: the pipeline derives each search's stream from its own seed.
+const OptionTableOf<NeighbourhoodOptions>& NeighbourhoodOptions::Table() {
+  using O = NeighbourhoodOptions;
+  static const auto t =
+      OptionTableOf<O>("neighbourhood")
+          .Real("radius_m", &O::radius_m, Range::LeftOpen(0, 10), "m")
+          .Int("max_points", &O::max_points, Range::Closed(1, 1000000))
+          .Real("min_edge_m", &O::min_edge_m, Range::AtLeast(0), "m")
+          .Real("edge_footprints", &O::edge_footprints, Range::AtLeast(0))
+          .Int("max_gap_px", &O::max_gap_px, Range::Closed(0, 16), "px")
+          .Int("max_half_window_px", &O::max_half_window_px, Range::Closed(1, kMaxHalf), "px")
+          .Int("max_trials_per_point", &O::max_trials_per_point, Range::Closed(1, 1000));
+  return t;
+}
+
 bool NeighbourhoodOptions::Check(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(std::isfinite(radius_m) && radius_m > 0 && radius_m <= 10))
-    return fail("neighbourhood.radius_m must be in (0, 10] m");
-  if (max_points < 1 || max_points > 1000000)
-    return fail("neighbourhood.max_points must be in 1..1000000");
-  if (!(std::isfinite(min_edge_m) && min_edge_m >= 0))
-    return fail("neighbourhood.min_edge_m must be >= 0");
-  if (!(std::isfinite(edge_footprints) && edge_footprints >= 0))
-    return fail("neighbourhood.edge_footprints must be >= 0");
-  if (!(min_edge_m > 0 || edge_footprints > 0))
-    return fail("neighbourhood.min_edge_m or edge_footprints must be > 0");
-  if (max_gap_px < 0 || max_gap_px > 16) return fail("neighbourhood.max_gap_px must be in 0..16");
-  if (max_half_window_px < 1 || max_half_window_px > kMaxHalf)
-    return fail("neighbourhood.max_half_window_px must be in 1..255");
-  if (max_trials_per_point < 1 || max_trials_per_point > 1000)
-    return fail("neighbourhood.max_trials_per_point must be in 1..1000");
-  return true;
+  if (!Table().Check(*this, why)) return false;
+  if (min_edge_m > 0 || edge_footprints > 0) return true;
+  if (why) *why = "neighbourhood.min_edge_m or edge_footprints must be > 0";
+  return false;
 }
 
 Eigen::Vector2i StartPixel(const OrganizedCloud& cloud, const Intrinsics& k,

@@ -33,6 +33,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+
+#include "trailpatch/util/option_table.h"
 #include <vector>
 
 #include "trailpatch/sensor/image.h"
@@ -51,6 +53,7 @@ struct NeighbourhoodOptions {
   int max_half_window_px = 160;  // [px] Search window half side cap, 1..255 (near seeds).
   int max_trials_per_point = 8;  // Random draws per wanted point before enumerating the window.
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<NeighbourhoodOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };
 
 struct Neighbourhood {

@@ -14,22 +14,19 @@ inline bool ValidPoint(const Eigen::Vector3f& p) { return std::isfinite(p.x() + 
 
 }  // namespace
 
-bool NormalOptions::Check(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(std::isfinite(radius_m) && radius_m > 0 && radius_m <= 10))
-    return fail("normals.radius_m must be in (0, 10] m");
-  if (!(std::isfinite(focal_px) && focal_px >= 0))
-    return fail("normals.focal_px must be >= 0 (0 = from the intrinsics)");
-  if (!(min_valid_fraction >= 0 && min_valid_fraction <= 1))
-    return fail("normals.min_valid_fraction must be in [0, 1]");
-  if (min_valid_points < 3) return fail("normals.min_valid_points must be >= 3");
-  if (min_half_window_px < 1 || min_half_window_px > 1000)
-    return fail("normals.min_half_window_px must be in 1..1000");
-  return true;
+const OptionTableOf<NormalOptions>& NormalOptions::Table() {
+  using O = NormalOptions;
+  static const auto t =
+      OptionTableOf<O>("normals")
+          .Real("radius_m", &O::radius_m, Range::LeftOpen(0, 10), "m")
+          .Real("focal_px", &O::focal_px, Range::AtLeast(0), "px (0 = from the intrinsics)")
+          .Real("min_valid_fraction", &O::min_valid_fraction, Range::Closed(0, 1))
+          .Int("min_valid_points", &O::min_valid_points, Range::AtLeast(3))
+          .Int("min_half_window_px", &O::min_half_window_px, Range::Closed(1, 1000), "px");
+  return t;
 }
+
+bool NormalOptions::Check(std::string* why) const { return Table().Check(*this, why); }
 
 void IntegralMoments::Build(const OrganizedCloud& cloud) {
   if (cloud.width < 0 || cloud.height < 0 ||

@@ -30,6 +30,8 @@
 #include <initializer_list>
 #include <limits>
 #include <string>
+
+#include "trailpatch/util/option_table.h"
 #include <vector>
 
 #include "trailpatch/sensor/intrinsics.h"
@@ -46,6 +48,7 @@ struct NormalOptions {
   int min_valid_points = 6;          // And at least this many valid pixels (>= 3).
   int min_half_window_px = 1;        // [px] Smallest half side (3x3 window).
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<NormalOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };
 
 // Count, mean and covariance (divided by count) of the valid points in a window.

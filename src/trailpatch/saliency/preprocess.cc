@@ -20,9 +20,15 @@ bool ParsePatchCloud(const std::string& name, PatchCloud* c) {
 }
 
 
-bool PreprocessOptions::Check(std::string* why) const {
-  return bilateral.Check(why) && downsample.Check(why);
+const OptionTableOf<PreprocessOptions>& PreprocessOptions::Table() {
+  using O = PreprocessOptions;
+  static const auto t = OptionTableOf<O>("preprocess")
+                            .Group("bilateral", &O::bilateral, BilateralOptions::Table())
+                            .Group("downsample", &O::downsample, DownsampleOptions::Table());
+  return t;
 }
+
+bool PreprocessOptions::Check(std::string* why) const { return Table().Check(*this, why); }
 
 PreprocessedFrame Preprocess(const DepthImage& depth, const Intrinsics& intrinsics,
                              const PreprocessOptions& options) {

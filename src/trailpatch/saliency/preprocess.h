@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "trailpatch/util/option_table.h"
+
 #include "trailpatch/saliency/bilateral.h"
 #include "trailpatch/saliency/downsample.h"
 #include "trailpatch/sensor/image.h"
@@ -26,6 +28,7 @@ struct PreprocessOptions {
   BilateralOptions bilateral;    // Step 3.
   DownsampleOptions downsample;  // Step 4.
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<PreprocessOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };
 
 struct PreprocessedFrame {

@@ -55,8 +55,7 @@ struct MeasureContext {
         sizer(k, o.normals),
         up((-g).cast<float>()),
         cos_don(static_cast<float>(std::cos(o.don_max_deg / kDegPerRad))),
-        cos_dong(static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad))),
-        downsample_factor(o.downsample_factor) {
+        cos_dong(static_cast<float>(std::cos(o.dong_max_deg / kDegPerRad))) {
     if (m.width() != down_cloud.width || m.height() != down_cloud.height)
       ThrowError("", 0, "moments", "integral images were built for another cloud size");
   }
@@ -64,7 +63,6 @@ struct MeasureContext {
   const internal::WindowSizer sizer;
   const Eigen::Vector3f up;  // -g
   const float cos_don, cos_dong;  // The thresholds' cosines.
-  const int downsample_factor;
 };
 
 // Steps 7-9 for the batch's seeds: writes their records, complete, to out[0, n). The lanes past
@@ -129,7 +127,6 @@ void MeasureBatch(const MeasureContext& c, SeedBatch* batch, Seed* out) {
     const int f = j + kSeedsPerBatch;
     const bool has_n = enough[j] && b.ok[j], has_ns = enough[f] && b.ok[f];
     s.pixel = Eigen::Vector2i(batch->u[j], batch->v[j]);
-    s.pixel_full = FullResolutionPixel(batch->u[j], batch->v[j], c.downsample_factor);
     s.point = Eigen::Vector3f(batch->x[j], batch->y[j], batch->z[j]);
     s.fixation_distance_m = dist[j];
     s.normal = has_n ? Eigen::Vector3f(b.nx[j], b.ny[j], b.nz[j]) : Eigen::Vector3f::Constant(nan);
@@ -151,34 +148,29 @@ void MeasureBatch(const MeasureContext& c, SeedBatch* batch, Seed* out) {
 
 }  // namespace
 
-bool FixationOptions::Check(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(std::isfinite(l_d_m) && std::abs(l_d_m) <= 100))
-    return fail("fixation.l_d_m must be in [-100, 100] m");
-  if (!(std::isfinite(l_f_m) && std::abs(l_f_m) <= 100))
-    return fail("fixation.l_f_m must be in [-100, 100] m");
-  if (!(std::isfinite(roi_radius_m) && roi_radius_m > 0 && roi_radius_m <= 100))
-    return fail("fixation.roi_radius_m must be in (0, 100] m");
-  return true;
+const OptionTableOf<FixationOptions>& FixationOptions::Table() {
+  using O = FixationOptions;
+  static const auto t = OptionTableOf<O>("fixation")
+                            .Real("l_d_m", &O::l_d_m, Range::Closed(-100, 100), "m")
+                            .Real("l_f_m", &O::l_f_m, Range::Closed(-100, 100), "m")
+                            .Real("roi_radius_m", &O::roi_radius_m, Range::LeftOpen(0, 100), "m");
+  return t;
 }
 
-bool SaliencyOptions::Check(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!fixation.Check(why) || !normals.Check(why)) return false;
-  if (!(don_max_deg >= 0 && don_max_deg <= 180))
-    return fail("saliency.don_max_deg must be in [0, 180]");
-  if (!(dong_max_deg >= 0 && dong_max_deg <= 180))
-    return fail("saliency.dong_max_deg must be in [0, 180]");
-  if (downsample_factor < 1 || downsample_factor > 8)
-    return fail("saliency.downsample_factor must be in 1..8");
-  return true;
+bool FixationOptions::Check(std::string* why) const { return Table().Check(*this, why); }
+
+// In a config the saliency fields sit at the top level ("fixation", "normals", "don_max_deg").
+const OptionTableOf<SaliencyOptions>& SaliencyOptions::Table() {
+  using O = SaliencyOptions;
+  static const auto t = OptionTableOf<O>("saliency")
+                            .Group("fixation", &O::fixation, FixationOptions::Table())
+                            .Group("normals", &O::normals, NormalOptions::Table())
+                            .Real("don_max_deg", &O::don_max_deg, Range::Closed(0, 180), "deg")
+                            .Real("dong_max_deg", &O::dong_max_deg, Range::Closed(0, 180), "deg");
+  return t;
 }
+
+bool SaliencyOptions::Check(std::string* why) const { return Table().Check(*this, why); }
 
 const char* ToString(SeedFate fate) {
   switch (fate) {
@@ -291,7 +283,6 @@ Seed EvaluatePixel(const OrganizedCloud& down_cloud, const Intrinsics& k,
   const Eigen::Vector3f f = FixationPoint(g, o.fixation).cast<float>();
   Seed s;
   s.pixel = Eigen::Vector2i(u, v);
-  s.pixel_full = FullResolutionPixel(u, v, o.downsample_factor);
   const Eigen::Vector3f& p = down_cloud.at(u, v);
   if (!ValidPoint(p)) {
     s.fate = SeedFate::kNoPoint;

@@ -32,6 +32,7 @@ struct FixationOptions {
   double l_f_m = 1.2;         // [m] Forward to f (two human steps minus the body-camera offset).
   double roi_radius_m = 0.7;  // [m] R: seeds are the points within R of f.
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<FixationOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };
 
 // Step 5. gravity_in_cam must be a finite unit vector (|g| within 1e-3 of 1), else Error.
@@ -44,8 +45,8 @@ struct SaliencyOptions {
   // [deg] phi_d, phi_g: the human-selected patches' mean + 3 sigma (paper Sec. IV-B).
   double don_max_deg = 15.0;   // Step 8: keep N . N_s >= cos(phi_d).
   double dong_max_deg = 35.0;  // Step 9: keep -N . g >= cos(phi_g).
-  int downsample_factor = 2;   // D's DownsampleOptions::factor, for Seed::pixel_full.
   bool Check(std::string* why = nullptr) const;
+  static const OptionTableOf<SaliencyOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };
 
 // Which step removed a seed (or an evaluated pixel).
@@ -62,10 +63,8 @@ const char* ToString(SeedFate fate);
 
 struct Seed {
   static constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-  Eigen::Vector2i pixel = Eigen::Vector2i::Zero();  // [px] In D.
-  // [px] Where D's pixel centre lies in the full-resolution image C: (2u + 0.5, 2v + 0.5) for 2x2
-  // (downsample.h). The seed's point projects there with C's intrinsics.
-  Eigen::Vector2f pixel_full = Eigen::Vector2f::Zero();
+  // [px] In D; FullResolutionPixel(pixel, factor) (downsample.h) is where it lies in C.
+  Eigen::Vector2i pixel = Eigen::Vector2i::Zero();
   Eigen::Vector3f point = Eigen::Vector3f::Constant(kNaN);         // [m] D's point, camera frame.
   float fixation_distance_m = kNaN;                                // [m] |point - f| (DtFP).
   Eigen::Vector3f normal = Eigen::Vector3f::Constant(kNaN);        // N, unit, toward the camera.
