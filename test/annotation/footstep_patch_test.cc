@@ -78,8 +78,8 @@ TEST(FootstepPatch, FlatGroundIsAValidLevelPatch) {
   EXPECT_LT(std::abs(f.fit.patch.kmin()), 0.3);
   EXPECT_LT(std::abs(f.fit.patch.kmax()), 0.3);
   // The ground is level: its normal is -g, so DoNG = 0; both step-7 normals agree, DoN = 0.
-  ASSERT_TRUE(f.has_dong);
-  EXPECT_LT(f.dong_deg, 1.0);
+  ASSERT_TRUE(f.has_patch_dong);
+  EXPECT_LT(f.patch_dong_deg, 1.0);
   ASSERT_TRUE(f.has_don);
   EXPECT_LT(f.don_deg, 1.0);
   // The drawn boundary surrounds the footstep. The neighbourhood of a plane is a disc of radius
@@ -123,9 +123,9 @@ TEST(FootstepPatch, RockTopIsConvexWithTheSphereCurvature) {
   const double rad_to_deg = 180.0 / M_PI;
   EXPECT_NEAR((f.fit.patch.c - centre).norm(), test::kRockRadiusM, 0.005);  // The vertex is on it.
   EXPECT_LT(std::acos(std::min(1.0, f.fit.patch.Normal().dot(sphere_normal))) * rad_to_deg, 2.0);
-  ASSERT_TRUE(f.has_dong);
-  EXPECT_NEAR(f.dong_deg, std::acos(std::min(1.0, sphere_normal.dot(up))) * rad_to_deg, 2.0);
-  EXPECT_LT(f.dong_deg, 15.0) << "vertex " << f.fit.patch.c.transpose() << ", seed " << f.seed_point.transpose();
+  ASSERT_TRUE(f.has_patch_dong);
+  EXPECT_NEAR(f.patch_dong_deg, std::acos(std::min(1.0, sphere_normal.dot(up))) * rad_to_deg, 2.0);
+  EXPECT_LT(f.patch_dong_deg, 15.0) << "vertex " << f.fit.patch.c.transpose() << ", seed " << f.seed_point.transpose();
   EXPECT_TRUE(Inside(f.boundary_px, top));
 
   // With the paper's filter the rock is smoothed but stays convex.
@@ -174,7 +174,7 @@ TEST(FootstepPatch, RealFloorFrame) {
   EXPECT_EQ(f.fit.status, FitStatus::kOk) << FitStatusName(f.fit.status);
   EXPECT_LT(std::max(std::abs(f.fit.patch.kmin()), std::abs(f.fit.patch.kmax())), 2.0);
   // Gravity was estimated from this floor, so the floor patch is level against it.
-  EXPECT_LT(f.dong_deg, 8.0);
+  EXPECT_LT(f.patch_dong_deg, 8.0);
 }
 
 }  // namespace

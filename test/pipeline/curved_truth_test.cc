@@ -193,11 +193,11 @@ TEST(CurvedTruth, FootstepPatchesOnRockTopsRidgesAndGapsSeenOffAxis) {
               ++e.attempts;
               const PreparedFrame prep = PrepareFrame(f, o);
               const FootstepPatch fp = FitFootstepPatch(prep, Eigen::Vector2d(u, v), draw + 1, o);
-              if (!fp.has_dong) continue;  // No patch (a failed fit counts as a miss below).
+              if (!fp.has_patch_dong) continue;  // No patch (a failed fit counts as a miss below).
               ++e.fitted;
               const Patch& p = fp.fit.patch;
               e.vertex_mm.push_back(1000.0 * (T * p.c - foot).norm());
-              e.dong_deg.push_back(std::abs(fp.dong_deg - truth.slope_deg));
+              e.dong_deg.push_back(std::abs(fp.patch_dong_deg - truth.slope_deg));
               e.normal_deg.push_back(AngleDeg(T.linear() * p.Normal(), truth.normal));
               e.kmin.push_back(std::abs(p.kmin() - truth.kmin));
               e.kmax.push_back(std::abs(p.kmax() - truth.kmax));

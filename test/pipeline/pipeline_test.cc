@@ -36,11 +36,11 @@ TEST(Pipeline, RealFloorFramesGiveFlatLevelPatches) {
       if (p.status != AutoPatchStatus::kValid) continue;
       kmin.push_back(p.fit.patch.kmin());
       kmax.push_back(p.fit.patch.kmax());
-      dong.push_back(p.dong_deg);
+      dong.push_back(p.seed_dong_deg);
       patch_dong.push_back(p.patch_dong_deg);
       // By construction (steps 8, 9, 13, 14).
-      EXPECT_LE(p.don_deg, o.saliency.don_max_deg);
-      EXPECT_LE(p.dong_deg, o.saliency.dong_max_deg);
+      EXPECT_LE(p.seed_don_deg, o.saliency.don_max_deg);
+      EXPECT_LE(p.seed_dong_deg, o.saliency.dong_max_deg);
       EXPECT_GE(p.fit.patch.kmin(), o.validation.min_curvature_per_m);
       EXPECT_LE(p.fit.patch.kmax(), o.validation.max_curvature_per_m);
       EXPECT_LE(p.fit.residual_rms_m, o.validation.max_residual_rms_m);
@@ -87,7 +87,7 @@ TEST(Pipeline, ThresholdsTightenTheSaliencyTests) {
   t.ApplyTo(&o);
   const FrameResult tight = ProcessFrame(f, o);
   EXPECT_GT(tight.counts.removed_dong, base.counts.removed_dong);
-  for (const AutoPatch& p : tight.patches) EXPECT_LE(p.dong_deg, 5.0);
+  for (const AutoPatch& p : tight.patches) EXPECT_LE(p.seed_dong_deg, 5.0);
 }
 
 TEST(Pipeline, OutputNamesEveryDocumentedField) {

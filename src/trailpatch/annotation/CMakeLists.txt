@@ -4,4 +4,5 @@
 trailpatch_add_library(trailpatch_annotation
   SRCS annotation.cc validation.cc editor.cc xml.cc import.cc cvat.cc
        footstep_csv.cc footstep_patch.cc
-  PUBLIC_DEPS trailpatch_saliency trailpatch_patch trailpatch_sensor trailpatch_util Eigen3::Eigen)
+  PUBLIC_DEPS trailpatch_pipeline trailpatch_saliency trailpatch_patch trailpatch_sensor trailpatch_util
+              Eigen3::Eigen)

@@ -4,18 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "trailpatch/geometry/angles.h"
+#include "trailpatch/pipeline/patch_at_point.h"
 #include "trailpatch/saliency/downsample.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const double c = std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0);
-  return std::acos(c) * 180.0 / kPi;
-}
 
 // A closed polyline around the boundary in the local xy plane (counter-clockwise).
 std::vector<Eigen::Vector2d> LocalBoundary(const Patch& p, int samples) {
@@ -109,30 +104,22 @@ FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d
   out.seed_point = SmoothedPoint(depth, frame.intrinsics, out.seed_pixel.x(), out.seed_pixel.y(),
                                  options.patch_smoothing_px, options.neighbourhood);
 
-  // Step 11.
-  const Neighbourhood h = FindNeighbourhood(depth, frame.intrinsics, out.seed_point, stream,
-                                            options.neighbourhood, options.patch_smoothing_px);
-  out.neighbourhood_points = static_cast<int>(h.points.size());
-  std::vector<Eigen::Vector3d> points(h.points.size());
-  for (size_t i = 0; i < points.size(); ++i) points[i] = h.points[i].cast<double>();
-  // Steps 12-15.
-  // The anchor (kRay): the footstep pixel's viewing ray (not the seed pixel's, which may have
-  // moved to the nearest valid depth).
+  // Steps 11-15 (pipeline/patch_at_point.h). The anchor (kRay): the footstep pixel's viewing ray
+  // (not the seed pixel's, which may have moved to the nearest valid depth).
   const Intrinsics& in = frame.intrinsics;
   const Eigen::Vector3d anchor((pixel.x() - in.cx) / in.fx, (pixel.y() - in.cy) / in.fy, 1.0);
-  out.fit = FitAndValidatePatch(points.data(), points.size(), options.fit, options.validation,
-                                nullptr, &anchor);
-
-
-  const bool has_patch = out.fit.status == FitStatus::kOk ||
-                         out.fit.status == FitStatus::kRejectedCurvature ||
-                         out.fit.status == FitStatus::kRejectedResidual ||
-                         out.fit.status == FitStatus::kRejectedCoverage;
-  if (has_patch) {
-    if (frame.has_gravity) {
-      out.has_dong = true;
-      out.dong_deg = AngleDeg(out.fit.patch.Normal(), -frame.gravity_in_cam);
-    }
+  PatchAtPointOptions stage4;
+  stage4.neighbourhood = options.neighbourhood;
+  stage4.smoothing_px = options.patch_smoothing_px;
+  stage4.fit = options.fit;
+  stage4.validation = options.validation;
+  PointPatch pp = PatchAtPoint(depth, in, out.seed_point, anchor, frame.gravity_in_cam, stream,
+                               stage4);
+  out.neighbourhood_points = pp.neighbourhood_points;
+  out.fit = std::move(pp.fit);
+  out.has_patch_dong = pp.has_patch_dong;
+  out.patch_dong_deg = pp.patch_dong_deg;
+  if (pp.has_patch) {
     for (const Eigen::Vector2d& u : LocalBoundary(out.fit.patch, options.boundary_samples)) {
       double pu = 0, pv = 0;
       if (frame.intrinsics.Project(out.fit.patch.ExplicitWorld(u), &pu, &pv))

@@ -72,8 +72,8 @@ struct FootstepPatch {
   Eigen::Vector3f seed_point = Eigen::Vector3f::Zero();   // [m] Camera frame.
   PatchFit fit;           // status kTooFewPoints without a seed.
   int neighbourhood_points = 0;
-  bool has_dong = false;  // Gravity known and the fit produced a patch.
-  double dong_deg = 0.0;  // [deg] angle(patch normal, -g).
+  bool has_patch_dong = false;  // Gravity known and the fit produced a patch.
+  double patch_dong_deg = 0.0;  // [deg] angle(patch normal, -g): the patch DoNG.
   bool has_don = false;
   double don_deg = 0.0;   // [deg] angle(N, N_s) at the downsampled pixel.
   // [px] The boundary on the surface, projected (closed polyline); empty without a patch.

@@ -618,7 +618,7 @@ class AnnotatorWindow : public QMainWindow {
       s += QString("<br>residual %1 mm, coverage %2%").arg(Num(1000 * fit.residual_rms_m, 2), Num(100 * fit.coverage, 0));
     }
     s += QString("<br>DoNG %1, DoN %2")
-             .arg(p->has_dong ? Num(p->dong_deg, 1) + "&deg;" : QString("n/a"),
+             .arg(p->has_patch_dong ? Num(p->patch_dong_deg, 1) + "&deg;" : QString("n/a"),
                   p->has_don ? Num(p->don_deg, 1) + "&deg;" : QString("n/a"));
     if (!p->note.empty()) s += "<br><i>" + QString::fromStdString(p->note).toHtmlEscaped() + "</i>";
     return s;

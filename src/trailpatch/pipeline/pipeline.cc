@@ -18,11 +18,6 @@ double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const double c = std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
-}
-
 Json Vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 Json Vec(const Eigen::Vector2d& v) { return Json::array({v.x(), v.y()}); }
 
@@ -52,6 +47,16 @@ AutoPatchStatus AutoStatusFromFit(FitStatus s) {
     case FitStatus::kRejectedCoverage: return AutoPatchStatus::kRejectedCoverage;
     default: return AutoPatchStatus::kFitFailed;
   }
+}
+
+PatchAtPointOptions StageFourOptions(const PipelineOptions& o) {
+  PatchAtPointOptions s;
+  s.neighbourhood = o.neighbourhood;
+  s.neighbourhood.seed = o.seed;
+  s.smoothing_px = o.patch_smoothing_px;
+  s.fit = o.fit;
+  s.validation = o.validation;
+  return s;
 }
 
 int FrameResult::CountStatus(AutoPatchStatus s) const {
@@ -108,20 +113,20 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
     std::sort(chosen.begin(), chosen.end());
   }
 
-  // Steps 11-15.
-  NeighbourhoodOptions nopt = options.neighbourhood;
-  nopt.seed = options.seed;
-  std::vector<Eigen::Vector3d> pts;
+  // Steps 11-15 at each chosen seed (pipeline/patch_at_point.h).
+  const PatchAtPointOptions stage4 = StageFourOptions(options);
+  std::vector<Eigen::Vector3d> scratch;
   r.patches.reserve(chosen.size());
   const bool raw = options.patch_cloud == PatchCloud::kRaw;
   const DepthImage& patch_depth = raw ? frame.depth_m : pre.depth_m;
   const Intrinsics& patch_intrinsics = raw ? frame.intrinsics : pre.intrinsics;
   for (size_t k = 0; k < chosen.size(); ++k) {
     const Seed& s = sal.seeds[chosen[k]];
-    const Neighbourhood nb =
-        FindNeighbourhood(patch_depth, patch_intrinsics, s.point, Stream(frame.index, 2, chosen[k]),
-                          nopt, options.patch_smoothing_px);
-    if (nb.points.empty()) {
+    // The anchor (kRay): the seed's viewing ray, so the patch describes the ground at the seed.
+    PointPatch pp = PatchAtPoint(patch_depth, patch_intrinsics, s.point, s.point.cast<double>(),
+                                 frame.gravity_in_cam, Stream(frame.index, 2, chosen[k]), stage4,
+                                 &scratch);
+    if (pp.neighbourhood_points == 0) {
       ++r.no_neighbourhood;
       continue;
     }
@@ -129,18 +134,12 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
     p.frame = frame.index;
     p.pixel = FullResolutionPixel(s.pixel.x(), s.pixel.y(), options.preprocess.downsample.factor);
     p.seed_point = s.point;
-    p.don_deg = s.don_deg;
-    p.dong_deg = s.dong_deg;
-    p.neighbourhood_points = static_cast<int>(nb.points.size());
-    pts.resize(nb.points.size());
-    for (size_t i = 0; i < pts.size(); ++i) pts[i] = nb.points[i].cast<double>();
-    // The anchor (kRay): the seed's viewing ray, so the patch describes the ground at the seed.
-    const Eigen::Vector3d anchor = s.point.cast<double>();
-    p.fit = FitAndValidatePatch(pts.data(), pts.size(), options.fit, options.validation, nullptr,
-                                &anchor);
+    p.seed_don_deg = s.don_deg;
+    p.seed_dong_deg = s.dong_deg;
+    p.neighbourhood_points = pp.neighbourhood_points;
+    p.fit = std::move(pp.fit);
     p.status = AutoStatusFromFit(p.fit.status);
-    if (p.status != AutoPatchStatus::kFitFailed)
-      p.patch_dong_deg = AngleDeg(p.fit.patch.Normal(), -frame.gravity_in_cam);
+    p.patch_dong_deg = pp.patch_dong_deg;
     r.patches.push_back(std::move(p));
   }
   const auto t3 = Clock::now();
@@ -172,8 +171,8 @@ Json AutoPatchToJson(const AutoPatch& p) {
             {"pixel", {p.pixel.x(), p.pixel.y()}},
             {"status", ToString(p.status)},
             {"fit_status", FitStatusName(p.fit.status)},
-            {"don_deg", p.don_deg},
-            {"dong_deg", p.dong_deg},
+            {"don_deg", p.seed_don_deg},
+            {"dong_deg", p.seed_dong_deg},
             {"neighbourhood_points", p.neighbourhood_points},
             {"iterations", p.fit.iterations}};
   if (p.status != AutoPatchStatus::kFitFailed) j["patch_dong_deg"] = p.patch_dong_deg;

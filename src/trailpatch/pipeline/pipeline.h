@@ -16,6 +16,7 @@
 
 #include "trailpatch/patch/fit.h"
 #include "trailpatch/pipeline/options.h"
+#include "trailpatch/pipeline/patch_at_point.h"
 #include "trailpatch/saliency/saliency.h"
 #include "trailpatch/sensor/frame.h"
 
@@ -34,9 +35,9 @@ struct AutoPatch {
   PatchFit fit;               // Its status says why a fit failed ("fit_status" in JSON).
   // The saliency measures at the seed: what steps 8-9 tested, so every valid patch lies within
   // phi_d and phi_g by construction (the paper's footnote 10 for the "auto" rows of Table I).
-  double don_deg = 0;         // [deg] angle(N, N_s), step 8.
-  double dong_deg = 0;        // [deg] angle(N, -g), step 9.
-  double patch_dong_deg = 0;  // [deg] angle(fitted patch normal, -g); 0 when the fit failed.
+  double seed_don_deg = 0;    // [deg] angle(N, N_s), step 8 ("don_deg" in P.json).
+  double seed_dong_deg = 0;   // [deg] angle(N, -g), step 9: the seed DoNG ("dong_deg").
+  double patch_dong_deg = 0;  // [deg] angle(fitted patch normal, -g): the patch DoNG; 0 when the fit failed.
   int neighbourhood_points = 0;
 };
 
@@ -63,6 +64,9 @@ struct FrameResult {
 
   int CountStatus(AutoPatchStatus s) const;
 };
+
+// Stage IV's options within the pipeline's (the neighbourhood's seed is the pipeline's).
+PatchAtPointOptions StageFourOptions(const PipelineOptions& options);
 
 // Throws Error for bad options. A frame without gravity comes back with processed = false.
 FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options);

@@ -62,7 +62,7 @@ Json RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string
       const Footstep& s = ann.footsteps[i];
       const FootstepPatch fp = FitFootstepPatch(prepared, s.pixel, static_cast<uint64_t>(s.id), fo);
       const AutoPatchStatus status = AutoStatusFromFit(fp.fit.status);
-      if (status == AutoPatchStatus::kFitFailed || !fp.has_dong) {
+      if (status == AutoPatchStatus::kFitFailed || !fp.has_patch_dong) {
         failure[i] = std::string(FitStatusName(fp.fit.status)) + (fp.note.empty() ? "" : ": " + fp.note);
         continue;
       }
@@ -75,7 +75,7 @@ Json RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string
                 {"foot", FootName(s.foot)},
                 {"status", ToString(status)},
                 {"fit_status", FitStatusName(fp.fit.status)},
-                {"dong_deg", fp.dong_deg},
+                {"dong_deg", fp.patch_dong_deg},
                 {"neighbourhood_points", fp.neighbourhood_points},
                 {"iterations", fp.fit.iterations}};
       if (fp.has_don) j["don_deg"] = fp.don_deg;
