@@ -65,8 +65,7 @@ int FrameResult::CountStatus(AutoPatchStatus s) const {
 }
 
 FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) throw Error("pipeline options: " + why);
+  ThrowIfInvalid(options, "pipeline options");
   FrameResult r;
   r.frame = frame.index;
   r.timestamp_s = frame.timestamp_s;

@@ -63,8 +63,7 @@ DepthImage MedianDownsample(const DepthImage& depth, const DownsampleOptions& op
 }
 
 void MedianDownsample(const DepthImage& depth, const DownsampleOptions& options, DepthImage* out) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError("", 0, "DownsampleOptions", why);
+  ThrowIfInvalid(options, "DownsampleOptions");
   const int k = options.factor;
   if (depth.width < k || depth.height < k ||
       depth.data.size() != size_t(depth.width) * size_t(depth.height))
@@ -104,8 +103,7 @@ void MedianDownsample(const DepthImage& depth, const DownsampleOptions& options,
 }
 
 Intrinsics DownsampleIntrinsics(const Intrinsics& full, const DownsampleOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError("", 0, "DownsampleOptions", why);
+  ThrowIfInvalid(options, "DownsampleOptions");
   const int k = options.factor;
   Intrinsics d = full;
   d.width = full.width / k;

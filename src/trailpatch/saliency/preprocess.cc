@@ -39,9 +39,8 @@ PreprocessedFrame Preprocess(const DepthImage& depth, const Intrinsics& intrinsi
 
 void Preprocess(const DepthImage& depth, const Intrinsics& intrinsics,
                 const PreprocessOptions& options, PreprocessedFrame* out, bool full_cloud) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError("", 0, "PreprocessOptions", why);
-  if (!intrinsics.Check(&why)) ThrowError("", 0, "intrinsics", why);
+  ThrowIfInvalid(options, "PreprocessOptions");
+  ThrowIfInvalid(intrinsics, "intrinsics");
   if (depth.width != intrinsics.width || depth.height != intrinsics.height)
     ThrowError("", 0, "depth",
                "image is " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +

@@ -16,9 +16,8 @@ constexpr double kDegPerRad = 57.29577951308232;
 inline bool ValidPoint(const Eigen::Vector3f& p) { return std::isfinite(p.x() + p.y() + p.z()); }
 
 void CheckInputs(const OrganizedCloud& cloud, const Intrinsics& k, const SaliencyOptions& o) {
-  std::string why;
-  if (!o.Check(&why)) ThrowError("", 0, "SaliencyOptions", why);
-  if (!k.Check(&why)) ThrowError("", 0, "intrinsics", why);
+  ThrowIfInvalid(o, "SaliencyOptions");
+  ThrowIfInvalid(k, "intrinsics");
   if (cloud.width != k.width || cloud.height != k.height ||
       cloud.points.size() != size_t(cloud.width) * size_t(cloud.height))
     ThrowError("", 0, "down_cloud",
@@ -191,8 +190,7 @@ const char* ToString(SeedFate fate) {
 }
 
 Eigen::Vector3d FixationPoint(const Eigen::Vector3d& g, const FixationOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError("", 0, "FixationOptions", why);
+  ThrowIfInvalid(options, "FixationOptions");
   if (!(g.allFinite() && std::abs(g.norm() - 1.0) <= 1e-3))
     ThrowError("", 0, "gravity_in_cam",
                "must be a finite unit vector (got norm " + std::to_string(g.norm()) + ")");

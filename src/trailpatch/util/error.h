@@ -24,4 +24,12 @@ std::string FormatLocation(const std::string& file, long line, const std::string
   ThrowError(file, 0, "", what);
 }
 
+// The one way options are refused: throws Error "[file: ][what: ]<why Check failed>" when
+// `options.Check(&why)` is false (`what` names the options, e.g. "pipeline options").
+template <class Options>
+void ThrowIfInvalid(const Options& options, const std::string& what, const std::string& file = "") {
+  std::string why;
+  if (!options.Check(&why)) ThrowError(file, 0, what, why);
+}
+
 }  // namespace trailpatch
