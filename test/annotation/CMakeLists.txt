@@ -1,4 +1,5 @@
 # Footstep annotation (issue 5): the editing core, validation, import/export, the patch preview,
+# the annotator's controller (its actions, video sync and preview cache without a display),
 # the kill -9 test and, under Xvfb driven by xdotool, the annotator window itself.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 find_package(Qt5 5.15 REQUIRED COMPONENTS Gui)
