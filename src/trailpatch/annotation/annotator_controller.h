@@ -105,7 +105,7 @@ class AnnotatorController {
   // The pointer moved with the left button down; false when nothing is dragged (no redraw).
   bool Drag(const Eigen::Vector2d& pixel);
   AnnotatorChange Release(MouseButton button, const Eigen::Vector2d& pixel);
-  // The pixel footstep `id` is drawn at: where it is being dragged to, else its own.
+  // Footstep `id` is being dragged: it is drawn at drag_pixel(), its patch refitted on release.
   bool IsDragged(int id) const { return dragging_ && drag_id_ == id; }
   const Eigen::Vector2d& drag_pixel() const { return drag_pixel_; }
 
@@ -138,8 +138,8 @@ class AnnotatorController {
   AnnotatorChange SyncHere();  // This video frame = this recording frame.
 
   // ----- What the window shows
-  // The selected footstep's patch, fitted on first use (nullptr when there is none; *error
-  // when the fit failed).
+  // Footstep f's patch (steps 11-15), fitted on first use and cached (preview_cache.h); nullptr
+  // when f is not on the shown frame, or the fit failed (then *error says why).
   const FootstepPatch* Preview(const Footstep& f, std::string* error) {
     return previews_.Get(f, error);
   }
