@@ -1,4 +1,5 @@
 # Footstep annotation (issue 5): the editing core, validation, import/export, the patch preview,
+# the annotator's controller (its actions, video sync and preview cache without a display),
 # the kill -9 test and, under Xvfb driven by xdotool, the annotator window itself.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 find_package(Qt5 5.15 REQUIRED COMPONENTS Gui)
@@ -24,7 +25,7 @@ endforeach()
 
 trailpatch_add_test(annotation_test
   SRCS annotation_file_test.cc editor_test.cc validation_test.cc xml_test.cc import_export_test.cc
-       footstep_patch_test.cc kill9_test.cc
+       footstep_patch_test.cc kill9_test.cc annotator_controller_test.cc
   DEPS trailpatch_annotation trailpatch_annotation_test_scene)
 target_compile_definitions(annotation_test PRIVATE
   ANNOTATION_EDIT_DRIVER="$<TARGET_FILE:annotation_edit_driver>")
