@@ -206,6 +206,18 @@ class Terrain {
   void Spline(double x, double y, TerrainPoint* out, bool hessian) const;
   void Profile(double x, double y, TerrainPoint* out, bool hessian) const;
   void BoxBounds(double x0, double x1, double y0, double y1, double* slope, double* hess) const;
+  // Construction steps (terrain.cc), run in this order by the constructor.
+  void InitWaves();
+  void InitSpline();
+  void InitProfile();
+  void InitSteps();
+  void InitRocks();
+  void BuildRockHash();
+  // The rocks' share of the global slope bound over their bounding box [span_x_m x span_y_m].
+  double RockSlopeShare(double span_x_m, double span_y_m) const;
+  // Cells [ix0, ix1] x [iy0, iy1] of a grid of `cell_m` from (cell_x0_, cell_y0_), ncx x ncy,
+  // that rock i's bounding box meets.
+  void RockCells(size_t i, double cell_m, int ncx, int ncy, int* ix0, int* ix1, int* iy0, int* iy1) const;
 
   TerrainDefinition def_;
   std::vector<RockEval> rocks_;
