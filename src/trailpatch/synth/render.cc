@@ -257,16 +257,35 @@ void TerrainRenderer::DrawTile(int tx, int ty, const Eigen::Matrix3d& R, const E
     }
 }
 
-void TerrainRenderer::Render(const Eigen::Isometry3d& world_from_cam, RenderedFrame* out) const {
+bool TerrainRenderer::TileInView(size_t t, double x0, double x1, double y0, double y1, const Eigen::Matrix3d& Rcw,
+                                 const Eigen::Vector3d& o) const {
   const int W = intrinsics_.width, H = intrinsics_.height;
-  const Eigen::Matrix3d Rwc = world_from_cam.linear();
-  const Eigen::Matrix3d Rcw = Rwc.transpose();
+  // Cull the tile when its box is wholly behind, beyond or beside the view.
+  int behind = 0, beyond = 0, left = 0, right = 0, top = 0, bottom = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d p = Rcw * (Eigen::Vector3d(k & 1 ? x1 : x0, k & 2 ? y1 : y0,
+                                                     k & 4 ? tile_zmax_[t] : tile_zmin_[t]) - o);
+    if (p.z() <= options_.near_m) {
+      ++behind;
+      continue;
+    }
+    beyond += p.z() > options_.max_depth_m;
+    const double u = intrinsics_.fx * p.x() / p.z() + intrinsics_.cx;
+    const double v = intrinsics_.fy * p.y() / p.z() + intrinsics_.cy;
+    left += u < -1;
+    right += u > W;
+    top += v < -1;
+    bottom += v > H;
+  }
+  if (behind == 8 || beyond == 8) return false;
+  return !(behind == 0 && (left == 8 || right == 8 || top == 8 || bottom == 8));
+}
+
+void TerrainRenderer::DrawProxy(const Eigen::Isometry3d& world_from_cam, std::vector<float>* inv_z,
+                                std::vector<float>* hess) const {
+  const Eigen::Matrix3d Rcw = world_from_cam.linear().transpose();
   const Eigen::Vector3d o = world_from_cam.translation();
   const double c = options_.grid_cell_m;
-
-  // Stage 1: z-buffer of the lifted proxy, tile by tile over this frame's footprint.
-  std::vector<float> inv_z(size_t(W) * H, 0.0f);
-  std::vector<float> hess(size_t(W) * H, 0.0f);  // Hessian bound of the block that won the z-test.
   const Box2d fp = FrustumFootprint(intrinsics_, world_from_cam, options_.max_depth_m);
   const int tx0 = std::max(0, static_cast<int>(std::floor((fp.x_min - region_.x_min) / (c * kTile))));
   const int tx1 = std::min(ntx_ - 1, static_cast<int>(std::floor((fp.x_max - region_.x_min) / (c * kTile))));
@@ -277,27 +296,101 @@ void TerrainRenderer::Render(const Eigen::Isometry3d& world_from_cam, RenderedFr
       const size_t t = size_t(ty) * ntx_ + tx;
       const double x0 = region_.x_min + tx * kTile * c, x1 = x0 + kTile * c;
       const double y0 = region_.y_min + ty * kTile * c, y1 = y0 + kTile * c;
-      // Cull the tile when its box is wholly behind, beyond or beside the view.
-      int behind = 0, beyond = 0, left = 0, right = 0, top = 0, bottom = 0;
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d p = Rcw * (Eigen::Vector3d(k & 1 ? x1 : x0, k & 2 ? y1 : y0,
-                                                         k & 4 ? tile_zmax_[t] : tile_zmin_[t]) - o);
-        if (p.z() <= options_.near_m) {
-          ++behind;
-          continue;
-        }
-        beyond += p.z() > options_.max_depth_m;
-        const double u = intrinsics_.fx * p.x() / p.z() + intrinsics_.cx;
-        const double v = intrinsics_.fy * p.y() / p.z() + intrinsics_.cy;
-        left += u < -1;
-        right += u > W;
-        top += v < -1;
-        bottom += v > H;
-      }
-      if (behind == 8 || beyond == 8) continue;
-      if (behind == 0 && (left == 8 || right == 8 || top == 8 || bottom == 8)) continue;
-      DrawTile(tx, ty, Rcw, o, &inv_z, &hess);
+      if (TileInView(t, x0, x1, y0, y1, Rcw, o)) DrawTile(tx, ty, Rcw, o, inv_z, hess);
     }
+}
+
+// One Halley / Newton iteration loop with its bracket, acceptance tests and fallback: long
+// because its exits (converged, accepted without another evaluation, silhouette, travelled too
+// far) share the bracket and the last evaluation, and splitting it would pass them all around.
+bool TerrainRenderer::RefineRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double dcz, double t_up,
+                                double M_local, TerrainPoint* pt, double* t_hit, RenderedFrame* out) const {
+  TerrainPoint& p = *pt;
+  const double tol = options_.tolerance_m;
+  const Eigen::Vector2d dxy(d.x(), d.y());
+  const double dxy2 = dxy.squaredNorm();
+  // f(t) = ray height above h; f' = d_z - grad h . d_xy; f'' = -d_xy^T Hess h d_xy.
+  double df = 0, d2f = 0;
+  bool have_hessian = false;
+  // The first evaluation takes the Hessian only near rocks and steps (M > 1 /m), where it
+  // is needed for Halley's step and to carry the normal to the final point; on open ground
+  // one plain evaluation is enough. Later evaluations always take it.
+  auto eval = [&](double t, bool hessian) {
+    terrain_->Evaluate(o.x() + t * d.x(), o.y() + t * d.y(), &p, hessian);
+    ++out->evaluations;
+    df = d.z() - p.gradient.dot(dxy);
+    d2f = hessian ? -dxy.dot(p.hessian * dxy) : 0.0;
+    have_hessian = hessian;
+    return o.z() + t * d.z() - p.height_m;
+  };
+  double t = t_up;
+  double f = eval(t, M_local > 1.0);
+  double t_lo = -1, t_hi = -1;  // Bracket once known: f(t_lo) > 0 > f(t_hi).
+  bool done = false, fallback = false;
+  for (int it = 0; it < kMaxNewton; ++it) {
+    if (std::abs(f) <= tol) {
+      done = true;
+      break;
+    }
+    if (f > 0) t_lo = t; else t_hi = t;
+    if (f > 0 && df >= 0) {  // Leaving the surface: the lifted mesh was hit at a silhouette.
+      fallback = true;
+      break;
+    }
+    // Halley's step (cubic convergence: the start can be mm away on small stones), Newton's
+    // when Halley's is not a sound multiple of it (or f'' is not known: then they agree).
+    const double newton = -f / df;
+    const double denom = 2 * df * df - f * d2f;
+    double step = newton;
+    if (denom > 0) {
+      const double halley = -2 * f * df / denom;
+      if (halley * newton > 0 && std::abs(halley) <= 2 * std::abs(newton)) step = halley;
+    }
+    double tn = t + step;
+    if (t_lo >= 0 && t_hi >= 0 && !(tn > t_lo && tn < t_hi)) tn = 0.5 * (t_lo + t_hi);
+    if (!(std::abs(tn - t_up) <= kMaxNewtonTravel)) {
+      fallback = true;
+      break;
+    }
+    // Close enough without another evaluation: |f(tn)| <= M |d_xy|^2 max(|step|, |newton|)^2,
+    // M the bound of the pixel's block (doubled: the step may reach the next block). The
+    // gradient (the normal) is carried to tn with the Hessian when we have it, else it must
+    // move by at most M |d_xy| s <= 5e-5 rad from the one we have (cos_incidence, shading).
+    const double s = std::max(std::abs(tn - t), std::abs(newton));
+    if (df < 0 && 2.0 * M_local * dxy2 * s * s <= 0.5 * tol &&
+        (have_hessian || 2.0 * M_local * s <= 5e-5)) {
+      if (have_hessian) p.gradient += p.hessian * ((tn - t) * dxy);
+      t = tn;
+      done = true;
+      break;
+    }
+    t = tn;
+    f = eval(t, true);
+  }
+  if (!done && !fallback && std::abs(f) <= tol) done = true;
+  if (!done) {
+    ++out->fallback_rays;
+    // Start where the ray is known to be above h: t_up (or the camera if rounding broke that).
+    double start = t_up;
+    if (eval(start, false) < 0) start = 0;
+    double th;
+    if (!terrain_->IntersectRay(o, d, start, options_.max_depth_m * 1.05 / dcz, &th, tol)) return false;
+    t = th;
+    eval(t, false);
+  }
+  *t_hit = t;
+  return true;
+}
+
+void TerrainRenderer::Render(const Eigen::Isometry3d& world_from_cam, RenderedFrame* out) const {
+  const int W = intrinsics_.width, H = intrinsics_.height;
+  const Eigen::Matrix3d Rwc = world_from_cam.linear();
+  const Eigen::Vector3d o = world_from_cam.translation();
+
+  // Stage 1: z-buffer of the lifted proxy, tile by tile over this frame's footprint.
+  std::vector<float> inv_z(size_t(W) * H, 0.0f);
+  std::vector<float> hess(size_t(W) * H, 0.0f);  // Hessian bound of the block that won the z-test.
+  DrawProxy(world_from_cam, &inv_z, &hess);
 
   // Stage 2: exact refinement on the analytic surface.
   out->depth_m = DepthImage(W, H, kInvalidDepth);
@@ -305,7 +398,6 @@ void TerrainRenderer::Render(const Eigen::Isometry3d& world_from_cam, RenderedFr
   if (options_.rgb) out->rgb = RgbImage(W, H, Rgb8{170, 190, 212});  // Sky / no return.
   else out->rgb = RgbImage();
   out->hits = out->fallback_rays = out->evaluations = 0;
-  const double tol = options_.tolerance_m;
   TerrainPoint p;
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
@@ -313,79 +405,9 @@ void TerrainRenderer::Render(const Eigen::Isometry3d& world_from_cam, RenderedFr
       if (!(iz > 0)) continue;
       const double dcz = ray_z_[size_t(v) * W + u];  // Unit ray (xn, yn, 1) dcz, camera frame.
       const Eigen::Vector3d d = Rwc * Eigen::Vector3d(ray_xn_[u] * dcz, ray_yn_[v] * dcz, dcz);
-      const Eigen::Vector2d dxy(d.x(), d.y());
-      const double dxy2 = dxy.squaredNorm();
       const double t_up = 1.0 / (static_cast<double>(iz) * dcz);
-      const double M_local = hess[size_t(v) * W + u];
-      // f(t) = ray height above h; f' = d_z - grad h . d_xy; f'' = -d_xy^T Hess h d_xy.
-      double df = 0, d2f = 0;
-      bool have_hessian = false;
-      // The first evaluation takes the Hessian only near rocks and steps (M > 1 /m), where it
-      // is needed for Halley's step and to carry the normal to the final point; on open ground
-      // one plain evaluation is enough. Later evaluations always take it.
-      auto eval = [&](double t, bool hessian) {
-        terrain_->Evaluate(o.x() + t * d.x(), o.y() + t * d.y(), &p, hessian);
-        ++out->evaluations;
-        df = d.z() - p.gradient.dot(dxy);
-        d2f = hessian ? -dxy.dot(p.hessian * dxy) : 0.0;
-        have_hessian = hessian;
-        return o.z() + t * d.z() - p.height_m;
-      };
-      double t = t_up;
-      double f = eval(t, M_local > 1.0);
-      double t_lo = -1, t_hi = -1;  // Bracket once known: f(t_lo) > 0 > f(t_hi).
-      bool done = false, fallback = false;
-      for (int it = 0; it < kMaxNewton; ++it) {
-        if (std::abs(f) <= tol) {
-          done = true;
-          break;
-        }
-        if (f > 0) t_lo = t; else t_hi = t;
-        if (f > 0 && df >= 0) {  // Leaving the surface: the lifted mesh was hit at a silhouette.
-          fallback = true;
-          break;
-        }
-        // Halley's step (cubic convergence: the start can be mm away on small stones), Newton's
-        // when Halley's is not a sound multiple of it (or f'' is not known: then they agree).
-        const double newton = -f / df;
-        const double denom = 2 * df * df - f * d2f;
-        double step = newton;
-        if (denom > 0) {
-          const double halley = -2 * f * df / denom;
-          if (halley * newton > 0 && std::abs(halley) <= 2 * std::abs(newton)) step = halley;
-        }
-        double tn = t + step;
-        if (t_lo >= 0 && t_hi >= 0 && !(tn > t_lo && tn < t_hi)) tn = 0.5 * (t_lo + t_hi);
-        if (!(std::abs(tn - t_up) <= kMaxNewtonTravel)) {
-          fallback = true;
-          break;
-        }
-        // Close enough without another evaluation: |f(tn)| <= M |d_xy|^2 max(|step|, |newton|)^2,
-        // M the bound of the pixel's block (doubled: the step may reach the next block). The
-        // gradient (the normal) is carried to tn with the Hessian when we have it, else it must
-        // move by at most M |d_xy| s <= 5e-5 rad from the one we have (cos_incidence, shading).
-        const double s = std::max(std::abs(tn - t), std::abs(newton));
-        if (df < 0 && 2.0 * M_local * dxy2 * s * s <= 0.5 * tol &&
-            (have_hessian || 2.0 * M_local * s <= 5e-5)) {
-          if (have_hessian) p.gradient += p.hessian * ((tn - t) * dxy);
-          t = tn;
-          done = true;
-          break;
-        }
-        t = tn;
-        f = eval(t, true);
-      }
-      if (!done && !fallback && std::abs(f) <= tol) done = true;
-      if (!done) {
-        ++out->fallback_rays;
-        // Start where the ray is known to be above h: t_up (or the camera if rounding broke that).
-        double start = t_up;
-        if (eval(start, false) < 0) start = 0;
-        double th;
-        if (!terrain_->IntersectRay(o, d, start, options_.max_depth_m * 1.05 / dcz, &th, tol)) continue;
-        t = th;
-        eval(t, false);
-      }
+      double t;
+      if (!RefineRay(o, d, dcz, t_up, hess[size_t(v) * W + u], &p, &t, out)) continue;
       const double z = t * dcz;
       if (!(z <= options_.max_depth_m) || !(z > 0)) continue;
       const Eigen::Vector3d n = Eigen::Vector3d(-p.gradient.x(), -p.gradient.y(), 1).normalized();

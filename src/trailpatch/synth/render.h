@@ -91,6 +91,16 @@ class TerrainRenderer {
  private:
   void DrawTile(int tx, int ty, const Eigen::Matrix3d& cam_from_world, const Eigen::Vector3d& origin,
                 std::vector<float>* inv_z, std::vector<float>* hess) const;
+  // Render's stage 1: whether tile t (box [x0, x1] x [y0, y1], its z range) may be seen, and the
+  // z-buffer of the lifted proxy over the frame's footprint.
+  bool TileInView(size_t t, double x0, double x1, double y0, double y1, const Eigen::Matrix3d& cam_from_world,
+                  const Eigen::Vector3d& origin) const;
+  void DrawProxy(const Eigen::Isometry3d& world_from_cam, std::vector<float>* inv_z, std::vector<float>* hess) const;
+  // Render's stage 2 for one pixel: the ray origin + t dir's hit on the analytic surface, from the
+  // proxy's t_up (dcz: the unit ray's camera z; M_local: the pixel's Hessian bound). *p holds the
+  // surface at the hit. False when the ray has no hit (after the fallback).
+  bool RefineRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double dcz, double t_up, double M_local,
+                 TerrainPoint* p, double* t_hit, RenderedFrame* out) const;
 
   const Terrain* terrain_;
   Intrinsics intrinsics_;
