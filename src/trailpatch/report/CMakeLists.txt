@@ -7,7 +7,7 @@ find_package(VTK 9 REQUIRED COMPONENTS
 find_package(X11 REQUIRED)
 
 trailpatch_add_library(trailpatch_report
-  SRCS figures.cc scene.cc
+  SRCS figure_text.cc figures.cc scene.cc scene_mesh.cc
   PUBLIC_DEPS trailpatch_patch trailpatch_sensor trailpatch_stats
   PRIVATE_DEPS opencv_core opencv_imgproc ${VTK_LIBRARIES} X11::X11)
 # Registers the OpenGL2 implementations (vtkRenderWindow -> vtkXOpenGLRenderWindow, ...) through

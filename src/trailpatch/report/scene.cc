@@ -21,10 +21,12 @@
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
 #include "trailpatch/report/figures.h"
+#include "trailpatch/report/scene_internal.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/strings.h"
 
@@ -35,7 +37,8 @@
 namespace trailpatch {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using report_internal::kPi;
+using report_internal::PatchMeshArrays;
 
 // An X display VTK's GLX render window uses instead of opening its own (vtkXOpenGLRenderWindow
 // aborts the process when XOpenDisplay fails; opening it here first turns that into an Error).
@@ -73,144 +76,6 @@ struct VtkErrors {
     }
   }
 };
-
-// Component-wise median of the points (robust to a few far outliers, unlike the mean).
-Eigen::Vector3d MedianPoint(std::vector<Eigen::Vector3f> pts) {
-  Eigen::Vector3d m;
-  for (int k = 0; k < 3; ++k) {
-    auto mid = pts.begin() + pts.size() / 2;
-    std::nth_element(pts.begin(), mid, pts.end(),
-                     [k](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return a[k] < b[k]; });
-    m[k] = (*mid)[k];
-  }
-  return m;
-}
-
-// Percentile p in [0, 1] of a copy of the values (nth_element).
-float PercentileOf(std::vector<float> v, double p) {
-  auto it = v.begin() + static_cast<ptrdiff_t>(std::lround(p * double(v.size() - 1)));
-  std::nth_element(v.begin(), it, v.end());
-  return *it;
-}
-
-// The patch surface over a grid covering its boundary (polar for ellipses and circles, so the
-// rim is smooth; rectangular for rectangles), as triangles with analytic normals (Eq. 1's
-// gradient). Appends to the given arrays.
-//
-// Every vertex is moved toward the eye along its own viewing ray, which leaves its place in the
-// picture unchanged and only wins the depth test against the cloud points the patch was fitted
-// to: by offset_m plus 4 picture pixels' worth of depth at that distance, because a point sprite
-// of a surface seen at a grazing angle covers a depth range of several pixel footprints.
-void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double offset_m,
-                     double pixel_per_m, const Eigen::Vector3d& eye, vtkPoints* points, vtkFloatArray* normals,
-                     vtkUnsignedCharArray* colours, vtkCellArray* triangles, vtkPoints* rim_points,
-                     vtkUnsignedCharArray* rim_colours, vtkCellArray* rims) {
-  const Eigen::Matrix3d R = patch.Rotation();
-  const double kx = patch.k.x(), ky = patch.k.y();
-  const vtkIdType base = points->GetNumberOfPoints();
-  auto toward_eye = [&](const Eigen::Vector3d& p, double scale) -> Eigen::Vector3d {
-    const Eigen::Vector3d ray = eye - p;
-    const double dist = ray.norm();
-    if (dist <= 1e-9) return Eigen::Vector3d::Zero();
-    const double shift = std::min(scale * (offset_m + 4.0 * pixel_per_m * dist), 0.5 * dist);
-    return shift / dist * ray;
-  };
-  auto add = [&](const Eigen::Vector2d& u) {
-    const Eigen::Vector3d local(u.x(), u.y(), 0.5 * (kx * u.x() * u.x() + ky * u.y() * u.y()));
-    Eigen::Vector3d p = R * local + patch.c;
-    p += toward_eye(p, 1.0);
-    const Eigen::Vector3d n = R * Eigen::Vector3d(-kx * u.x(), -ky * u.y(), 1.0).normalized();
-    points->InsertNextPoint(p.x(), p.y(), p.z());
-    const float nf[3] = {float(n.x()), float(n.y()), float(n.z())};
-    normals->InsertNextTypedTuple(nf);
-    const unsigned char c[3] = {colour.r, colour.g, colour.b};
-    colours->InsertNextTypedTuple(c);
-  };
-  auto tri = [&](vtkIdType a, vtkIdType b, vtkIdType c) {
-    const vtkIdType ids[3] = {base + a, base + b, base + c};
-    triangles->InsertNextCell(3, ids);
-  };
-  const double dx = patch.d.x(), dy = patch.d.y();
-  std::vector<Eigen::Vector2d> rim;  // Boundary polyline in local xy.
-  if (patch.boundary == BoundaryType::kRectangle) {
-    const int n = grid;
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) add({dx * (2.0 * i / n - 1.0), dy * (2.0 * j / n - 1.0)});
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const vtkIdType a = j * (n + 1) + i, b = a + 1, c = a + (n + 1), d = c + 1;
-        tri(a, b, d);
-        tri(a, d, c);
-      }
-    const Eigen::Vector2d corners[4] = {{-dx, -dy}, {dx, -dy}, {dx, dy}, {-dx, dy}};
-    for (int e = 0; e < 4; ++e)
-      for (int i = 0; i < n; ++i)
-        rim.push_back(corners[e] + (corners[(e + 1) % 4] - corners[e]) * (double(i) / n));
-  } else {
-    // Ellipse / circle: u = (dx rho cos t, dy rho sin t), rings rho = r / nr.
-    const int nr = std::max(2, grid / 2), na = std::max(16, 2 * grid);
-    add({0.0, 0.0});
-    for (int r = 1; r <= nr; ++r)
-      for (int a = 0; a < na; ++a) {
-        const double t = 2.0 * kPi * a / na, rho = double(r) / nr;
-        add({dx * rho * std::cos(t), dy * rho * std::sin(t)});
-      }
-    auto ring = [na](int r, int a) -> vtkIdType { return 1 + (r - 1) * na + (a % na); };
-    for (int a = 0; a < na; ++a) tri(0, ring(1, a), ring(1, a + 1));
-    for (int r = 1; r < nr; ++r)
-      for (int a = 0; a < na; ++a) {
-        tri(ring(r, a), ring(r + 1, a), ring(r + 1, a + 1));
-        tri(ring(r, a), ring(r + 1, a + 1), ring(r, a + 1));
-      }
-    for (int a = 0; a < na; ++a) {
-      const double t = 2.0 * kPi * a / na;
-      rim.push_back({dx * std::cos(t), dy * std::sin(t)});
-    }
-  }
-  // The rim: a closed polyline in a darker shade, a little further toward the eye so it draws
-  // over the surface's edge.
-  const vtkIdType rim_base = rim_points->GetNumberOfPoints();
-  const unsigned char dark[3] = {static_cast<unsigned char>(colour.r * 0.55),
-                                 static_cast<unsigned char>(colour.g * 0.55),
-                                 static_cast<unsigned char>(colour.b * 0.55)};
-  for (const Eigen::Vector2d& u : rim) {
-    const Eigen::Vector3d local(u.x(), u.y(), 0.5 * (kx * u.x() * u.x() + ky * u.y() * u.y()));
-    Eigen::Vector3d p = R * local + patch.c;
-    p += toward_eye(p, 1.5);
-    rim_points->InsertNextPoint(p.x(), p.y(), p.z());
-    rim_colours->InsertNextTypedTuple(dark);
-  }
-  std::vector<vtkIdType> ids(rim.size() + 1);
-  for (size_t i = 0; i < rim.size(); ++i) ids[i] = rim_base + vtkIdType(i);
-  ids.back() = rim_base;
-  rims->InsertNextCell(vtkIdType(ids.size()), ids.data());
-}
-
-// The vertical view angle [deg] that shows about 98% of the points: the 98th percentile of |tan|
-// of their directions along the camera's right and up axes (the horizontal one divided by the
-// aspect ratio), plus a 5% margin, within 10..120 deg. A subsample suffices for percentiles.
-double FitViewAngleDeg(vtkCamera& camera, const std::vector<Eigen::Vector3f>& pts,
-                       const PatchSceneSpec& spec) {
-  double p[3], f[3], u[3];
-  camera.GetPosition(p);
-  camera.GetDirectionOfProjection(f);
-  camera.GetViewUp(u);
-  const Eigen::Vector3d eye(p[0], p[1], p[2]), fwd(f[0], f[1], f[2]), up(u[0], u[1], u[2]);
-  const Eigen::Vector3d right = fwd.cross(up).normalized();
-  const double aspect = double(spec.width_px) / spec.height_px;
-  std::vector<float> tx, ty;
-  const size_t step = std::max<size_t>(1, pts.size() / 20000);
-  for (size_t i = 0; i < pts.size(); i += step) {
-    const Eigen::Vector3d d = pts[i].cast<double>() - eye;
-    const double z = d.dot(fwd);
-    if (z <= 1e-3) continue;  // Behind the camera: cannot be fitted by an angle.
-    tx.push_back(float(std::abs(d.dot(right) / z) / aspect));
-    ty.push_back(float(std::abs(d.dot(up) / z)));
-  }
-  if (tx.empty()) return 50.0;
-  const double t = 1.05 * std::max(PercentileOf(tx, 0.98), PercentileOf(ty, 0.98));
-  return std::clamp(2.0 * std::atan(t) * 180.0 / kPi, 10.0, 120.0);
-}
 
 void DrawLegend(cv::Mat& img, const PatchSceneSpec& spec, const PatchSceneInfo& info) {
   const double s = std::clamp(std::min(img.cols / 1024.0, img.rows / 768.0), 0.5, 3.0);
@@ -316,14 +181,12 @@ bool SceneRenderingAvailable(std::string* why) {
   return false;
 }
 
-RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) {
-  std::string why;
-  if (!spec.Check(&why)) ThrowError("", 0, "patch scene", why);
-  PatchSceneInfo info;
+namespace {
 
-  // The cloud: finite points after the stride, coloured by the registered RGB or grey by depth.
-  std::vector<Eigen::Vector3f> pts;
-  std::vector<Rgb8> cols;
+// The cloud: finite points after the stride, coloured by the registered RGB or grey by depth.
+void SceneCloud(const PatchSceneSpec& spec, std::vector<Eigen::Vector3f>* pts_out, std::vector<Rgb8>* cols_out) {
+  std::vector<Eigen::Vector3f>& pts = *pts_out;
+  std::vector<Rgb8>& cols = *cols_out;
   pts.reserve(spec.cloud.points.size() / (spec.stride * spec.stride) + 1);
   for (int v = 0; v < spec.cloud.height; v += spec.stride)
     for (int u = 0; u < spec.cloud.width; u += spec.stride) {
@@ -332,77 +195,63 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
       pts.push_back(p);
       if (!spec.rgb.empty()) cols.push_back(spec.rgb(u, v));
     }
-  info.points = pts.size();
-  if (spec.rgb.empty() && !pts.empty()) {
-    // Near points dark, far ones fading toward the white background (aerial perspective), over
-    // the 2nd..98th depth percentiles so a few far returns do not wash everything out.
-    std::vector<float> z(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) z[i] = pts[i].z();
-    const float z0 = PercentileOf(z, 0.02), z1 = std::max(PercentileOf(z, 0.98), z0 + 1e-3f);
-    cols.resize(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) {
-      const double t = std::clamp((pts[i].z() - z0) / double(z1 - z0), 0.0, 1.0);
-      const auto g = static_cast<uint8_t>(std::lround(60 + 140 * t));
-      cols[i] = Rgb8{g, g, g};
-    }
+  if (!spec.rgb.empty() || pts.empty()) return;
+  // Near points dark, far ones fading toward the white background (aerial perspective), over
+  // the 2nd..98th depth percentiles so a few far returns do not wash everything out.
+  std::vector<float> z(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) z[i] = pts[i].z();
+  const float z0 = report_internal::PercentileOf(z, 0.02);
+  const float z1 = std::max(report_internal::PercentileOf(z, 0.98), z0 + 1e-3f);
+  cols.resize(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const double t = std::clamp((pts[i].z() - z0) / double(z1 - z0), 0.0, 1.0);
+    const auto g = static_cast<uint8_t>(std::lround(60 + 140 * t));
+    cols[i] = Rgb8{g, g, g};
   }
+}
 
-  // Camera (see PatchSceneSpec): from behind and above the depth camera toward the cloud's
-  // median point.
-  const Eigen::Vector3d up = spec.up_in_cam.normalized();
-  Eigen::Vector3d focal;
-  if (!pts.empty()) {
-    focal = MedianPoint(pts);
-  } else if (!spec.patches.empty()) {
-    focal = Eigen::Vector3d::Zero();
-    for (const ScenePatch& p : spec.patches) focal += p.patch.c;
-    focal /= double(spec.patches.size());
-  } else {
-    focal = Eigen::Vector3d(0, 0, 1);
-  }
-  const Eigen::Vector3d eye0 = -spec.pullback_m * Eigen::Vector3d::UnitZ() + spec.raise_m * up;
-  if ((focal - eye0).norm() < 1e-6 || (focal - eye0).normalized().cross(up).norm() < 1e-3)
-    ThrowError("", 0, "patch scene", "up_in_cam: parallel to the viewing direction");
+// What the camera looks at: the cloud's median point, else the patches' mean centre.
+Eigen::Vector3d SceneFocalPoint(const PatchSceneSpec& spec, const std::vector<Eigen::Vector3f>& pts) {
+  if (!pts.empty()) return report_internal::MedianPoint(pts);
+  if (spec.patches.empty()) return Eigen::Vector3d(0, 0, 1);
+  Eigen::Vector3d focal = Eigen::Vector3d::Zero();
+  for (const ScenePatch& p : spec.patches) focal += p.patch.c;
+  return focal / double(spec.patches.size());
+}
 
-  // A display first: VTK's GLX window would abort the process without one.
-  XDisplay display;
-  if (!display.get()) throw Error(NoDisplayMessage());
-
-  VtkErrors errors;
-  vtkNew<vtkCallbackCommand> on_error;
-  on_error->SetCallback(&VtkErrors::Callback);
-  on_error->SetClientData(&errors);
-
-  vtkNew<vtkRenderer> renderer;
-  renderer->SetBackground(kSceneBackground.r / 255.0, kSceneBackground.g / 255.0,
-                          kSceneBackground.b / 255.0);
-  renderer->AddObserver(vtkCommand::ErrorEvent, on_error);
-
-  // Camera first: the patch surfaces are moved toward its final position.
-  vtkCamera* camera = renderer->GetActiveCamera();
+// Camera (see PatchSceneSpec): from eye0, behind and above the depth camera, toward the focal
+// point, then turned by the spec's azimuth and elevation; the view angle fitted when asked.
+void PlaceCamera(const PatchSceneSpec& spec, const Eigen::Vector3d& eye0, const Eigen::Vector3d& focal,
+                 const Eigen::Vector3d& up, const std::vector<Eigen::Vector3f>& pts, vtkCamera* camera,
+                 PatchSceneInfo* info) {
   camera->SetPosition(eye0.x(), eye0.y(), eye0.z());
   camera->SetFocalPoint(focal.x(), focal.y(), focal.z());
   camera->SetViewUp(up.x(), up.y(), up.z());
   camera->Azimuth(spec.azimuth_deg);
   camera->Elevation(spec.elevation_deg);
   camera->OrthogonalizeViewUp();
-  info.view_angle_deg = spec.view_angle_deg > 0 ? spec.view_angle_deg : FitViewAngleDeg(*camera, pts, spec);
-  camera->SetViewAngle(info.view_angle_deg);
-  // The default light kit's headlight keeps the patches' shading independent of the pose.
-  renderer->SetAutomaticLightCreation(true);
-  renderer->SetTwoSidedLighting(true);
-  {
-    double p[3];
-    camera->GetPosition(p);
-    info.camera_position = Eigen::Vector3d(p[0], p[1], p[2]);
-  }
-  info.focal_point = focal;
-  const Eigen::Vector3d eye = info.camera_position;
-  // Size of one picture pixel at unit distance [m/m]: the patch offset grows with it (below).
-  const double pixel_per_m =
-      2.0 * std::tan(info.view_angle_deg * kPi / 360.0) / double(spec.height_px);
+  info->view_angle_deg =
+      spec.view_angle_deg > 0 ? spec.view_angle_deg : report_internal::FitViewAngleDeg(*camera, pts, spec);
+  camera->SetViewAngle(info->view_angle_deg);
+  double p[3];
+  camera->GetPosition(p);
+  info->camera_position = Eigen::Vector3d(p[0], p[1], p[2]);
+  info->focal_point = focal;
+}
 
-  // Cloud actor: unlit points in their own colours.
+// A mapper of `poly` drawing its own RGB colours, reporting errors to `on_error`.
+vtkSmartPointer<vtkPolyDataMapper> DirectColourMapper(vtkPolyData* poly, vtkCallbackCommand* on_error) {
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(poly);
+  mapper->SetColorModeToDirectScalars();
+  mapper->ScalarVisibilityOn();
+  mapper->AddObserver(vtkCommand::ErrorEvent, on_error);
+  return mapper.Get();
+}
+
+// Cloud actor: unlit points in their own colours.
+vtkSmartPointer<vtkActor> CloudActor(const std::vector<Eigen::Vector3f>& pts, const std::vector<Rgb8>& cols,
+                                     int point_size_px, vtkCallbackCommand* on_error) {
   vtkNew<vtkPoints> cloud_points;
   cloud_points->SetDataTypeToFloat();
   cloud_points->SetNumberOfPoints(vtkIdType(pts.size()));
@@ -422,19 +271,18 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
   cloud_poly->SetPoints(cloud_points);
   cloud_poly->SetVerts(cloud_verts);
   cloud_poly->GetPointData()->SetScalars(cloud_colours);
-  vtkNew<vtkPolyDataMapper> cloud_mapper;
-  cloud_mapper->SetInputData(cloud_poly);
-  cloud_mapper->SetColorModeToDirectScalars();
-  cloud_mapper->ScalarVisibilityOn();
-  cloud_mapper->AddObserver(vtkCommand::ErrorEvent, on_error);
   vtkNew<vtkActor> cloud_actor;
-  cloud_actor->SetMapper(cloud_mapper);
-  cloud_actor->GetProperty()->SetPointSize(float(spec.point_size_px));
+  cloud_actor->SetMapper(DirectColourMapper(cloud_poly, on_error));
+  cloud_actor->GetProperty()->SetPointSize(float(point_size_px));
   cloud_actor->GetProperty()->LightingOff();
-  if (!pts.empty()) renderer->AddActor(cloud_actor);
+  return cloud_actor.Get();
+}
 
-  // Patch actors: one mesh of all surfaces (lit, so curvature reads as shading; lighting scales
-  // the intensity only, keeping each status' hue) and one of their rims (unlit lines).
+// Patch actors: one mesh of all surfaces (lit, so curvature reads as shading; lighting scales
+// the intensity only, keeping each status' hue) and one of their rims (unlit lines). Counts the
+// statuses into *info. Adds nothing when there are no patches.
+void AddPatchActors(const PatchSceneSpec& spec, const Eigen::Vector3d& eye, double pixel_per_m,
+                    vtkCallbackCommand* on_error, vtkRenderer* renderer, PatchSceneInfo* info) {
   vtkNew<vtkPoints> mesh_points;
   vtkNew<vtkFloatArray> mesh_normals;
   mesh_normals->SetNumberOfComponents(3);
@@ -445,29 +293,27 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
   vtkNew<vtkUnsignedCharArray> rim_colours;
   rim_colours->SetNumberOfComponents(3);
   vtkNew<vtkCellArray> rim_lines;
+  const PatchMeshArrays arrays{mesh_points, mesh_normals, mesh_colours, mesh_tris, rim_points, rim_colours, rim_lines};
   for (const ScenePatch& sp : spec.patches) {
     const Rgb8 colour = SceneStatusColour(sp.status);
-    if (sp.status == kSceneStatusValid) ++info.valid;
-    else if (sp.status == kSceneStatusCurvature) ++info.rejected_curvature;
-    else if (sp.status == kSceneStatusResidual) ++info.rejected_residual;
-    else if (sp.status == kSceneStatusCoverage) ++info.rejected_coverage;
-    else ++info.other;
-    AppendPatchMesh(sp.patch, colour, spec.patch_grid, spec.patch_offset_m, pixel_per_m, eye, mesh_points,
-                    mesh_normals, mesh_colours, mesh_tris, rim_points, rim_colours, rim_lines);
+    if (sp.status == kSceneStatusValid) ++info->valid;
+    else if (sp.status == kSceneStatusCurvature) ++info->rejected_curvature;
+    else if (sp.status == kSceneStatusResidual) ++info->rejected_residual;
+    else if (sp.status == kSceneStatusCoverage) ++info->rejected_coverage;
+    else ++info->other;
+    report_internal::AppendPatchMesh(sp.patch, colour, spec.patch_grid, spec.patch_offset_m, pixel_per_m, eye,
+                                     arrays);
   }
-  info.patches = spec.patches.size();
+  info->patches = spec.patches.size();
+  if (spec.patches.empty()) return;
   vtkNew<vtkPolyData> mesh_poly;
   mesh_poly->SetPoints(mesh_points);
   mesh_poly->SetPolys(mesh_tris);
   mesh_poly->GetPointData()->SetNormals(mesh_normals);
   mesh_poly->GetPointData()->SetScalars(mesh_colours);
-  vtkNew<vtkPolyDataMapper> mesh_mapper;
-  mesh_mapper->SetInputData(mesh_poly);
-  mesh_mapper->SetColorModeToDirectScalars();
-  mesh_mapper->ScalarVisibilityOn();
+  vtkSmartPointer<vtkPolyDataMapper> mesh_mapper = DirectColourMapper(mesh_poly, on_error);
   // Pull the surfaces toward the viewer in depth too (beyond the geometric offset above).
   mesh_mapper->SetRelativeCoincidentTopologyPolygonOffsetParameters(-2, -4);
-  mesh_mapper->AddObserver(vtkCommand::ErrorEvent, on_error);
   vtkNew<vtkActor> mesh_actor;
   mesh_actor->SetMapper(mesh_mapper);
   mesh_actor->GetProperty()->SetAmbient(0.55);
@@ -477,26 +323,24 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
   rim_poly->SetPoints(rim_points);
   rim_poly->SetLines(rim_lines);
   rim_poly->GetPointData()->SetScalars(rim_colours);
-  vtkNew<vtkPolyDataMapper> rim_mapper;
-  rim_mapper->SetInputData(rim_poly);
-  rim_mapper->SetColorModeToDirectScalars();
-  rim_mapper->ScalarVisibilityOn();
+  vtkSmartPointer<vtkPolyDataMapper> rim_mapper = DirectColourMapper(rim_poly, on_error);
   rim_mapper->SetRelativeCoincidentTopologyLineOffsetParameters(-2, -6);
-  rim_mapper->AddObserver(vtkCommand::ErrorEvent, on_error);
   vtkNew<vtkActor> rim_actor;
   rim_actor->SetMapper(rim_mapper);
   rim_actor->GetProperty()->LightingOff();
   rim_actor->GetProperty()->SetLineWidth(2.0f);
-  if (!spec.patches.empty()) {
-    renderer->AddActor(mesh_actor);
-    renderer->AddActor(rim_actor);
-  }
+  renderer->AddActor(mesh_actor);
+  renderer->AddActor(rim_actor);
+}
 
-  renderer->ResetCameraClippingRange();
-
+// Renders off-screen on `display` and reads the frame back, top row first (VTK's image origin
+// is bottom-left; ours is top-left). Throws Error when VTK reported an error or the image is
+// not what was asked for.
+cv::Mat RenderOffScreen(const PatchSceneSpec& spec, Display* display, vtkRenderer* renderer,
+                        vtkCallbackCommand* on_error, const VtkErrors& errors) {
   vtkNew<vtkRenderWindow> window;
   window->AddObserver(vtkCommand::ErrorEvent, on_error);
-  window->SetDisplayId(display.get());  // Ours (see XDisplay); VTK does not close it.
+  window->SetDisplayId(display);  // Ours (see XDisplay); VTK does not close it.
   window->SetOffScreenRendering(1);
   window->SetMultiSamples(0);  // Exact colours at patch edges, and the same pixels every run.
   window->SetSize(spec.width_px, spec.height_px);
@@ -521,13 +365,61 @@ RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) 
     throw Error("VTK off-screen rendering failed: the captured image is " + std::to_string(dims[0]) +
                 "x" + std::to_string(dims[1]) + ", expected " + std::to_string(spec.width_px) + "x" +
                 std::to_string(spec.height_px) + " RGB");
-
-  // VTK's image origin is bottom-left; ours is top-left.
   cv::Mat img(spec.height_px, spec.width_px, CV_8UC3);
   const auto* src = static_cast<const unsigned char*>(shot->GetScalarPointer());
   for (int v = 0; v < spec.height_px; ++v)
     std::copy_n(src + size_t(spec.height_px - 1 - v) * spec.width_px * 3, size_t(spec.width_px) * 3,
                 img.ptr<unsigned char>(v));
+  return img;
+}
+
+}  // namespace
+
+RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) {
+  std::string why;
+  if (!spec.Check(&why)) ThrowError("", 0, "patch scene", why);
+  PatchSceneInfo info;
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<Rgb8> cols;
+  SceneCloud(spec, &pts, &cols);
+  info.points = pts.size();
+
+  // Camera (see PatchSceneSpec): from behind and above the depth camera toward the cloud's
+  // median point.
+  const Eigen::Vector3d up = spec.up_in_cam.normalized();
+  const Eigen::Vector3d focal = SceneFocalPoint(spec, pts);
+  const Eigen::Vector3d eye0 = -spec.pullback_m * Eigen::Vector3d::UnitZ() + spec.raise_m * up;
+  if ((focal - eye0).norm() < 1e-6 || (focal - eye0).normalized().cross(up).norm() < 1e-3)
+    ThrowError("", 0, "patch scene", "up_in_cam: parallel to the viewing direction");
+
+  // A display first: VTK's GLX window would abort the process without one.
+  XDisplay display;
+  if (!display.get()) throw Error(NoDisplayMessage());
+
+  VtkErrors errors;
+  vtkNew<vtkCallbackCommand> on_error;
+  on_error->SetCallback(&VtkErrors::Callback);
+  on_error->SetClientData(&errors);
+
+  vtkNew<vtkRenderer> renderer;
+  renderer->SetBackground(kSceneBackground.r / 255.0, kSceneBackground.g / 255.0,
+                          kSceneBackground.b / 255.0);
+  renderer->AddObserver(vtkCommand::ErrorEvent, on_error);
+
+  // Camera first: the patch surfaces are moved toward its final position.
+  PlaceCamera(spec, eye0, focal, up, pts, renderer->GetActiveCamera(), &info);
+  // The default light kit's headlight keeps the patches' shading independent of the pose.
+  renderer->SetAutomaticLightCreation(true);
+  renderer->SetTwoSidedLighting(true);
+  // Size of one picture pixel at unit distance [m/m]: the patch offset grows with it (below).
+  const double pixel_per_m =
+      2.0 * std::tan(info.view_angle_deg * kPi / 360.0) / double(spec.height_px);
+
+  if (!pts.empty()) renderer->AddActor(CloudActor(pts, cols, spec.point_size_px, on_error));
+  AddPatchActors(spec, info.camera_position, pixel_per_m, on_error, renderer, &info);
+  renderer->ResetCameraClippingRange();
+
+  cv::Mat img = RenderOffScreen(spec, display.get(), renderer, on_error, errors);
   DrawLegend(img, spec, info);
 
   RgbImage out(spec.width_px, spec.height_px);

@@ -3,7 +3,7 @@
 // patches red, patches rejected by the curvature check (step 13) yellow, by the residual check
 // (step 14) purple, by the coverage check (step 15) green.
 //
-// Rendering is VTK 9 off-screen (kept inside scene.cc). Debian 12's libvtk9.1 is built with the
+// Rendering is VTK 9 off-screen (kept inside scene*.cc). Debian 12's libvtk9.1 is built with the
 // X11/GLX OpenGL2 backend only (no EGL, no OSMesa: vtkRenderingOpenGLConfigure.h), so even an
 // off-screen render window needs an X display; headless machines run the report under
 // `xvfb-run -a` (Mesa's llvmpipe renders there). Without a display WritePatchScene throws
