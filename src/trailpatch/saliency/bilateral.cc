@@ -115,6 +115,257 @@ DepthImage BilateralFilterDepth(const DepthImage& depth, const BilateralOptions&
   return out;
 }
 
+namespace {
+
+// The bilateral grid of one image (PCL's FastBilateralFilter layout and arithmetic) and the
+// per-column, per-row tables the splat and the slice share.
+struct BilateralGrid {
+  float zmin = 0, zmax = 0;  // [m] Range of the valid depths.
+  float sigma_s = 1, inv_r = 1;
+  long gx = 0, gy = 0, gz = 0;  // Cells along x, y, z (with the padding).
+  // Layout [iy][ix][iz][value, weight]: z is contiguous so the slice reads (iz, iz + 1) of one
+  // column as four adjacent floats.
+  long zs = 2, xs = 0, ys = 0;  // Floats per cell, per column, per grid row.
+  std::vector<float> grid, tmp;
+  // Per-column splat index and slice coordinate (the u part of PCL's arithmetic).
+  std::vector<int> splat_x, slice_x;
+  std::vector<float> alpha_x;
+  // Each row's smallest and largest valid depth (row_lo > row_hi: no valid pixel).
+  std::vector<float> row_lo, row_hi;
+
+  // Depth cell of a valid z: nearest for the splat, the lower trilinear corner for the slice.
+  long SplatZ(float z) const { return static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad; }
+  long SliceZ(float z) const { return static_cast<long>((z - zmin) * inv_r + kPad); }
+};
+
+// Sizes the grid (as PCL: index = round(coordinate / sigma) + padding) from the valid depth
+// range and fills the column tables. False when no pixel is valid (the output stays all NaN).
+// Throws Error when the grid would be too large.
+inline bool SetUpGrid(const DepthImage& depth, const BilateralOptions& options, BilateralGrid* g) {
+  const int W = depth.width, H = depth.height;
+  int32_t bmin, bmax;
+  ValidDepthBitRange(depth.data.data(), depth.data.size(), &bmin, &bmax);
+  if (bmax < 0) return false;  // No valid pixel: all NaN.
+  std::memcpy(&g->zmin, &bmin, sizeof g->zmin);
+  std::memcpy(&g->zmax, &bmax, sizeof g->zmax);
+  const float zmin = g->zmin, zmax = g->zmax;
+
+  g->sigma_s = static_cast<float>(options.sigma_s_px);
+  const float sigma_r = static_cast<float>(options.sigma_r_m);
+  g->inv_r = 1.0f / sigma_r;
+  g->gx = static_cast<long>(static_cast<float>(W - 1) / g->sigma_s) + 1 + 2 * kPad;
+  g->gy = static_cast<long>(static_cast<float>(H - 1) / g->sigma_s) + 1 + 2 * kPad;
+  const double range_cells = std::floor(double(zmax - zmin) / options.sigma_r_m);
+  if (range_cells * double(g->gx * g->gy) > double(kMaxBilateralGridCells))
+    ThrowError("", 0, "bilateral.sigma_r_m",
+               "depth range " + std::to_string(zmin) + ".." + std::to_string(zmax) +
+                   " m needs a bilateral grid of more than " +
+                   std::to_string(kMaxBilateralGridCells) +
+                   " cells: raise sigma_r_m or check the depth values");
+  g->gz = static_cast<long>(range_cells) + 1 + 2 * kPad;
+  g->xs = g->gz * g->zs;
+  g->ys = g->gx * g->xs;
+  g->grid.assign(size_t(g->gy * g->ys), 0.0f);
+  g->tmp.resize(g->grid.size());
+
+  g->splat_x.resize(W);
+  g->slice_x.resize(W);
+  g->alpha_x.resize(W);
+  for (int u = 0; u < W; ++u) {
+    g->splat_x[u] = static_cast<int>(static_cast<float>(u) / g->sigma_s + 0.5f) + kPad;
+    const float x = static_cast<float>(u) / g->sigma_s + kPad;
+    g->slice_x[u] = static_cast<int>(x);
+    g->alpha_x[u] = x - static_cast<float>(g->slice_x[u]);
+  }
+  const float inf = std::numeric_limits<float>::infinity();
+  g->row_lo.assign(H, inf);
+  g->row_hi.assign(H, -inf);
+  return true;
+}
+
+constexpr int kParts = 4;  // Also the SSE2 lane count of the splat loop (lane k -> copy k).
+
+// Splats one image row into the kParts private copies `parts` (pixel u into copy u % kParts)
+// and returns the row's smallest and largest valid depth in *lo, *hi.
+inline void SplatRow(const float* row, int W, const BilateralGrid& g, float* parts, float* lo_out,
+                     float* hi_out) {
+  const long xs = g.xs, ys = g.ys, zs = g.zs;
+  const float inf = std::numeric_limits<float>::infinity();
+  int u = 0;
+  float lo = inf, hi = -inf;
+#if defined(__SSE2__)
+  // Four pixels at a time: their cells in lanes (invalid pixels: a flag), then the adds.
+  const __m128 vzmin = _mm_set1_ps(g.zmin), vinv = _mm_set1_ps(g.inv_r), vhalf = _mm_set1_ps(0.5f);
+  const __m128 vzero = _mm_setzero_ps();
+  const __m128 vinf = _mm_set1_ps(inf), vninf = _mm_set1_ps(-inf);
+  __m128 vlo = vinf, vhi = vninf;
+  for (; u + kParts <= W; u += kParts) {
+    const __m128 z = _mm_loadu_ps(row + u);
+    // NaN compares false: invalid lanes are out of the mask.
+    const __m128 zc = _mm_and_ps(_mm_cmpgt_ps(z, vzero), _mm_cmplt_ps(z, vinf));
+    const int ok = _mm_movemask_ps(zc);
+    if (!ok) continue;
+    vlo = _mm_min_ps(vlo, _mm_or_ps(_mm_and_ps(zc, z), _mm_andnot_ps(zc, vinf)));
+    vhi = _mm_max_ps(vhi, _mm_or_ps(_mm_and_ps(zc, z), _mm_andnot_ps(zc, vninf)));
+    // Invalid lanes get cell 0 and are skipped below.
+    const __m128i iz = _mm_cvttps_epi32(
+        _mm_and_ps(zc, _mm_add_ps(_mm_mul_ps(_mm_sub_ps(z, vzmin), vinv), vhalf)));
+    alignas(16) int32_t izs[4];
+    alignas(16) float zs4[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(izs), iz);
+    _mm_store_ps(zs4, z);
+    for (int k = 0; k < kParts; ++k) {
+      if (!(ok >> k & 1)) continue;
+      float* c = parts + k * ys + g.splat_x[u + k] * xs + (izs[k] + kPad) * zs;
+      c[0] += zs4[k];
+      c[1] += 1.0f;
+    }
+  }
+  alignas(16) float a[4], b[4];
+  _mm_store_ps(a, vlo);
+  _mm_store_ps(b, vhi);
+  for (int k = 0; k < 4; ++k) {
+    lo = std::min(lo, a[k]);
+    hi = std::max(hi, b[k]);
+  }
+#endif
+  for (; u < W; ++u) {
+    const float z = row[u];
+    if (!ValidDepth(z)) continue;
+    lo = std::min(lo, z);
+    hi = std::max(hi, z);
+    const long iz = g.SplatZ(z);
+    float* c = parts + (u % kParts) * ys + g.splat_x[u] * xs + iz * zs;
+    c[0] += z;
+    c[1] += 1.0f;
+  }
+  *lo_out = lo;
+  *hi_out = hi;
+}
+
+// Adds the copies into grid row iy, over depth cells [izlo, izhi], in a fixed order, and clears
+// them for the next group.
+inline void MergeParts(long iy, long izlo, long izhi, float* parts, BilateralGrid* g) {
+  const long xs = g->xs, ys = g->ys, zs = g->zs;
+  float* grow = g->grid.data() + iy * ys;
+  const long len = (izhi - izlo + 1) * zs;
+  for (long ix = 0; ix < g->gx; ++ix) {
+    const long off = ix * xs + izlo * zs;
+    float* p0 = parts + off;
+    float* p1 = p0 + ys;
+    float* p2 = p1 + ys;
+    float* p3 = p2 + ys;
+    float* o = grow + off;
+    for (long j = 0; j < len; ++j) {
+      o[j] += ((p0[j] + p1[j]) + (p2[j] + p3[j]));
+      p0[j] = p1[j] = p2[j] = p3[j] = 0.0f;
+    }
+  }
+}
+
+// Splat (nearest cell). Invalid pixels are left out: they carry no information. The image rows
+// that splat into one grid row (about sigma_s of them) are summed first into kParts private
+// copies of that grid row, pixel u into copy u % kParts: neighbouring pixels mostly share a
+// cell, and adding them into one place would chain every add through a store and a load. The
+// copies are then added into the grid in a fixed order, over the depth cells the rows reach.
+// Each row's smallest and largest valid depth come out of the same pass: iz(z) is monotonic in
+// z, so they bound the depth cells a row reaches, for the merge here and for the slice below.
+inline void Splat(const DepthImage& depth, BilateralGrid* g) {
+  const int W = depth.width, H = depth.height;
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> parts(size_t(kParts * g->ys), 0.0f);
+  for (int v0 = 0; v0 < H;) {
+    const long iy = static_cast<long>(static_cast<float>(v0) / g->sigma_s + 0.5f) + kPad;
+    int v1 = v0 + 1;
+    while (v1 < H && static_cast<long>(static_cast<float>(v1) / g->sigma_s + 0.5f) + kPad == iy) ++v1;
+    float rmin = inf, rmax = -inf;
+    for (int v = v0; v < v1; ++v) {
+      SplatRow(&depth.data[size_t(v) * W], W, *g, parts.data(), &g->row_lo[v], &g->row_hi[v]);
+      rmin = std::min(rmin, g->row_lo[v]);
+      rmax = std::max(rmax, g->row_hi[v]);
+    }
+    // No valid pixel in these rows: nothing was added.
+    if (rmin <= rmax) MergeParts(iy, g->SplatZ(rmin), g->SplatZ(rmax), parts.data(), g);
+    v0 = v1;
+  }
+}
+
+// Slice of one image row: trilinear interpolation at the pixel's own (u, v, z), then value /
+// weight. The pixel's nearest cell is one of the eight corners and holds its own weight after the
+// blur, so the weight is > 0 at every valid pixel. The y interpolation is the same for a whole
+// image row, so it is done once per row into a slab over (x, z), restricted to the row's depth
+// cells [izlo, izhi + 1]: slab[ix][iz - izlo][value, weight].
+inline void SliceRow(const float* row, int v, int W, const BilateralGrid& g, const float* grid,
+                     std::vector<float>* slab_buf, float* dst) {
+  const long xs = g.xs, ys = g.ys, zs = g.zs;
+  const long izlo = g.SliceZ(g.row_lo[v]), izhi = g.SliceZ(g.row_hi[v]);
+  const float y = static_cast<float>(v) / g.sigma_s + kPad;
+  const long iy = static_cast<long>(y);
+  const float ay = y - static_cast<float>(iy);
+  const long sz = izhi + 2 - izlo, sxs = sz * zs;
+  slab_buf->resize(size_t(g.gx * sxs));
+  float* slab = slab_buf->data();
+  for (long ix = 0; ix < g.gx; ++ix) {
+    const float* a = grid + iy * ys + ix * xs + izlo * zs;
+    const float* b = a + ys;
+    float* o = slab + ix * sxs;
+    for (long j = 0; j < sxs; ++j) o[j] = (1 - ay) * a[j] + ay * b[j];
+  }
+  const float zmin = g.zmin, inv_r = g.inv_r;
+  int u = 0;
+#if defined(__SSE2__)
+  // Four pixels at a time: the same operations in the same order as the scalar loop below
+  // (so the same bits), with the eight cell loads transposed into lanes.
+  const __m128 vzmin = _mm_set1_ps(zmin), vinv = _mm_set1_ps(inv_r), vpad = _mm_set1_ps(kPad);
+  const __m128 vone = _mm_set1_ps(1.0f), vzero = _mm_setzero_ps();
+  const __m128 vinf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  const __m128 vlo = _mm_set1_ps(static_cast<float>(izlo)), vnan = _mm_set1_ps(kInvalidDepth);
+  for (; u + 4 <= W; u += 4) {
+    const __m128 zin = _mm_loadu_ps(row + u);
+    const __m128 valid = _mm_and_ps(_mm_cmpgt_ps(zin, vzero), _mm_cmplt_ps(zin, vinf));
+    __m128 z = _mm_add_ps(_mm_mul_ps(_mm_sub_ps(zin, vzmin), vinv), vpad);
+    z = _mm_or_ps(_mm_and_ps(valid, z), _mm_andnot_ps(valid, vlo));  // Invalid: a safe cell.
+    const __m128i iz = _mm_cvttps_epi32(z);
+    const __m128 az = _mm_sub_ps(z, _mm_cvtepi32_ps(iz));
+    const __m128 ax = _mm_loadu_ps(&g.alpha_x[u]);
+    alignas(16) int32_t izs[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(izs), iz);
+    __m128 a[4], b[4];
+    for (int k = 0; k < 4; ++k) {
+      const float* c0 = slab + g.slice_x[u + k] * sxs + (izs[k] - izlo) * zs;
+      a[k] = _mm_loadu_ps(c0);        // ix:     value, weight at iz; value, weight at iz + 1
+      b[k] = _mm_loadu_ps(c0 + sxs);  // ix + 1
+    }
+    _MM_TRANSPOSE4_PS(a[0], a[1], a[2], a[3]);  // a[0] = value at iz of the 4 pixels, ...
+    _MM_TRANSPOSE4_PS(b[0], b[1], b[2], b[3]);
+    const __m128 wx0 = _mm_sub_ps(vone, ax), wz0 = _mm_sub_ps(vone, az);
+    __m128 q[4];
+    for (int k = 0; k < 4; ++k) q[k] = _mm_add_ps(_mm_mul_ps(wx0, a[k]), _mm_mul_ps(ax, b[k]));
+    const __m128 value = _mm_add_ps(_mm_mul_ps(wz0, q[0]), _mm_mul_ps(az, q[2]));
+    const __m128 weight = _mm_add_ps(_mm_mul_ps(wz0, q[1]), _mm_mul_ps(az, q[3]));
+    const __m128 res = _mm_div_ps(value, weight);
+    _mm_storeu_ps(dst + u, _mm_or_ps(_mm_and_ps(valid, res), _mm_andnot_ps(valid, vnan)));
+  }
+#endif
+  for (; u < W; ++u) {
+    const float zin = row[u];
+    if (!ValidDepth(zin)) continue;  // Stays NaN.
+    const float z = (zin - zmin) * inv_r + kPad;
+    const long iz = static_cast<long>(z);
+    const float az = z - static_cast<float>(iz);
+    const float ax = g.alpha_x[u];
+    const float* c0 = slab + g.slice_x[u] * sxs + (iz - izlo) * zs;  // ix: iz, iz + 1
+    const float* c1 = c0 + sxs;                                      // ix + 1
+    float q[4];
+    for (int k = 0; k < 4; ++k) q[k] = (1 - ax) * c0[k] + ax * c1[k];
+    const float value = (1 - az) * q[0] + az * q[2];
+    const float weight = (1 - az) * q[1] + az * q[3];
+    dst[u] = value / weight;
+  }
+}
+
+}  // namespace
+
 void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& options,
                           DepthImage* out) {
   std::string why;
@@ -127,225 +378,20 @@ void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& optio
   out->height = H;
   out->data.assign(depth.data.size(), kInvalidDepth);
   if (depth.empty()) return;
-
-  int32_t bmin, bmax;
-  ValidDepthBitRange(depth.data.data(), depth.data.size(), &bmin, &bmax);
-  if (bmax < 0) return;  // No valid pixel: all NaN.
-  float zmin, zmax;
-  std::memcpy(&zmin, &bmin, sizeof zmin);
-  std::memcpy(&zmax, &bmax, sizeof zmax);
-
-  const float sigma_s = static_cast<float>(options.sigma_s_px);
-  const float sigma_r = static_cast<float>(options.sigma_r_m);
-  const float inv_r = 1.0f / sigma_r;
-  // Grid size as PCL: index = round(coordinate / sigma) + padding.
-  const long gx = static_cast<long>(static_cast<float>(W - 1) / sigma_s) + 1 + 2 * kPad;
-  const long gy = static_cast<long>(static_cast<float>(H - 1) / sigma_s) + 1 + 2 * kPad;
-  const double range_cells = std::floor(double(zmax - zmin) / options.sigma_r_m);
-  if (range_cells * double(gx * gy) > double(kMaxBilateralGridCells))
-    ThrowError("", 0, "bilateral.sigma_r_m",
-               "depth range " + std::to_string(zmin) + ".." + std::to_string(zmax) +
-                   " m needs a bilateral grid of more than " +
-                   std::to_string(kMaxBilateralGridCells) +
-                   " cells: raise sigma_r_m or check the depth values");
-  const long gz = static_cast<long>(range_cells) + 1 + 2 * kPad;
-  // Layout [iy][ix][iz][value, weight]: z is contiguous so the slice reads (iz, iz + 1) of one
-  // column as four adjacent floats.
-  const long zs = 2;        // floats per cell
-  const long xs = gz * zs;  // floats per column
-  const long ys = gx * xs;  // floats per grid row
-  std::vector<float> grid(size_t(gy * ys), 0.0f);
-  std::vector<float> tmp(grid.size());
-
-  // Per-column splat index and slice coordinate (the u part of PCL's arithmetic).
-  std::vector<int> splat_x(W), slice_x(W);
-  std::vector<float> alpha_x(W);
-  for (int u = 0; u < W; ++u) {
-    splat_x[u] = static_cast<int>(static_cast<float>(u) / sigma_s + 0.5f) + kPad;
-    const float x = static_cast<float>(u) / sigma_s + kPad;
-    slice_x[u] = static_cast<int>(x);
-    alpha_x[u] = x - static_cast<float>(slice_x[u]);
-  }
-
-  // Splat (nearest cell). Invalid pixels are left out: they carry no information. The image rows
-  // that splat into one grid row (about sigma_s of them) are summed first into kParts private
-  // copies of that grid row, pixel u into copy u % kParts: neighbouring pixels mostly share a
-  // cell, and adding them into one place would chain every add through a store and a load. The
-  // copies are then added into the grid in a fixed order, over the depth cells the rows reach.
-  // Each row's smallest and largest valid depth come out of the same pass (row_lo > row_hi:
-  // no valid pixel): iz(z) is monotonic in z, so they bound the depth cells a row reaches, for
-  // the merge here and for the slice below.
-  const float inf = std::numeric_limits<float>::infinity();
-  std::vector<float> row_lo(H, inf), row_hi(H, -inf);
-  // Depth cell of a valid z: nearest for the splat, the lower trilinear corner for the slice.
-  auto splat_z = [&](float z) { return static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad; };
-  auto slice_z = [&](float z) { return static_cast<long>((z - zmin) * inv_r + kPad); };
-  constexpr int kParts = 4;  // Also the SSE2 lane count of the splat loop (lane k -> copy k).
-  std::vector<float> parts(size_t(kParts * ys), 0.0f);
-  for (int v0 = 0; v0 < H;) {
-    const long iy = static_cast<long>(static_cast<float>(v0) / sigma_s + 0.5f) + kPad;
-    int v1 = v0 + 1;
-    while (v1 < H && static_cast<long>(static_cast<float>(v1) / sigma_s + 0.5f) + kPad == iy) ++v1;
-    float rmin = inf, rmax = -inf;
-    for (int v = v0; v < v1; ++v) {
-      const float* row = &depth.data[size_t(v) * W];
-      int u = 0;
-      float lo = inf, hi = -inf;
-#if defined(__SSE2__)
-      // Four pixels at a time: their cells in lanes (invalid pixels: a flag), then the adds.
-      const __m128 vzmin = _mm_set1_ps(zmin), vinv = _mm_set1_ps(inv_r), vhalf = _mm_set1_ps(0.5f);
-      const __m128 vzero = _mm_setzero_ps();
-      const __m128 vinf = _mm_set1_ps(inf), vninf = _mm_set1_ps(-inf);
-      __m128 vlo = vinf, vhi = vninf;
-      for (; u + kParts <= W; u += kParts) {
-        const __m128 z = _mm_loadu_ps(row + u);
-        // NaN compares false: invalid lanes are out of the mask.
-        const __m128 zc = _mm_and_ps(_mm_cmpgt_ps(z, vzero), _mm_cmplt_ps(z, vinf));
-        const int ok = _mm_movemask_ps(zc);
-        if (!ok) continue;
-        vlo = _mm_min_ps(vlo, _mm_or_ps(_mm_and_ps(zc, z), _mm_andnot_ps(zc, vinf)));
-        vhi = _mm_max_ps(vhi, _mm_or_ps(_mm_and_ps(zc, z), _mm_andnot_ps(zc, vninf)));
-        // Invalid lanes get cell 0 and are skipped below.
-        const __m128i iz = _mm_cvttps_epi32(
-            _mm_and_ps(zc, _mm_add_ps(_mm_mul_ps(_mm_sub_ps(z, vzmin), vinv), vhalf)));
-        alignas(16) int32_t izs[4];
-        alignas(16) float zs4[4];
-        _mm_store_si128(reinterpret_cast<__m128i*>(izs), iz);
-        _mm_store_ps(zs4, z);
-        for (int k = 0; k < kParts; ++k) {
-          if (!(ok >> k & 1)) continue;
-          float* c = parts.data() + k * ys + splat_x[u + k] * xs + (izs[k] + kPad) * zs;
-          c[0] += zs4[k];
-          c[1] += 1.0f;
-        }
-      }
-      alignas(16) float a[4], b[4];
-      _mm_store_ps(a, vlo);
-      _mm_store_ps(b, vhi);
-      for (int k = 0; k < 4; ++k) {
-        lo = std::min(lo, a[k]);
-        hi = std::max(hi, b[k]);
-      }
-#endif
-      for (; u < W; ++u) {
-        const float z = row[u];
-        if (!ValidDepth(z)) continue;
-        lo = std::min(lo, z);
-        hi = std::max(hi, z);
-        const long iz = splat_z(z);
-        float* c = parts.data() + (u % kParts) * ys + splat_x[u] * xs + iz * zs;
-        c[0] += z;
-        c[1] += 1.0f;
-      }
-      row_lo[v] = lo;
-      row_hi[v] = hi;
-      rmin = std::min(rmin, lo);
-      rmax = std::max(rmax, hi);
-    }
-    if (!(rmin <= rmax)) {  // No valid pixel in these rows: nothing was added.
-      v0 = v1;
-      continue;
-    }
-    const long izlo = splat_z(rmin), izhi = splat_z(rmax);
-    // Merge the copies into grid row iy and clear them for the next group.
-    float* grow = grid.data() + iy * ys;
-    const long len = (izhi - izlo + 1) * zs;
-    for (long ix = 0; ix < gx; ++ix) {
-      const long off = ix * xs + izlo * zs;
-      float* p0 = parts.data() + off;
-      float* p1 = p0 + ys;
-      float* p2 = p1 + ys;
-      float* p3 = p2 + ys;
-      float* o = grow + off;
-      for (long j = 0; j < len; ++j) {
-        o[j] += ((p0[j] + p1[j]) + (p2[j] + p3[j]));
-        p0[j] = p1[j] = p2[j] = p3[j] = 0.0f;
-      }
-    }
-    v0 = v1;
-  }
+  BilateralGrid g;
+  if (!SetUpGrid(depth, options, &g)) return;
+  Splat(depth, &g);
 
   // Blur along z, x, y (Gaussian of std one cell in each: sigma_r, sigma_s, sigma_s).
-  Blur5Contiguous(grid.data(), tmp.data(), int(gy * gx), int(gz), int(zs));
-  Blur5(tmp.data(), grid.data(), int(gy), ys, int(gx), xs, xs);
-  Blur5(grid.data(), tmp.data(), 1, 0, int(gy), ys, ys);
-  const float* g = tmp.data();
+  Blur5Contiguous(g.grid.data(), g.tmp.data(), int(g.gy * g.gx), int(g.gz), int(g.zs));
+  Blur5(g.tmp.data(), g.grid.data(), int(g.gy), g.ys, int(g.gx), g.xs, g.xs);
+  Blur5(g.grid.data(), g.tmp.data(), 1, 0, int(g.gy), g.ys, g.ys);
 
   std::vector<float> slab;
-  // Slice: trilinear interpolation at the pixel's own (u, v, z), then value / weight. The pixel's
-  // nearest cell is one of the eight corners and holds its own weight after the blur, so the
-  // weight is > 0 at every valid pixel. The y interpolation is the same for a whole image row,
-  // so it is done once per row into a slab over (x, z), restricted to the row's depth cells.
   for (int v = 0; v < H; ++v) {
-    const float* row = &depth.data[size_t(v) * W];
-    float* dst = &out->data[size_t(v) * W];
     // The row's depth cells: iz(z) is monotonic in z, so they are iz(min z) .. iz(max z).
-    const float rmin = row_lo[v], rmax = row_hi[v];
-    if (!(rmin <= rmax)) continue;  // No valid pixel in this row.
-    const long izlo = slice_z(rmin), izhi = slice_z(rmax);
-    const float y = static_cast<float>(v) / sigma_s + kPad;
-    const long iy = static_cast<long>(y);
-    const float ay = y - static_cast<float>(iy);
-    // slab[ix][iz - izlo][value, weight] for iz in [izlo, izhi + 1].
-    const long sz = izhi + 2 - izlo, sxs = sz * zs;
-    slab.resize(size_t(gx * sxs));
-    for (long ix = 0; ix < gx; ++ix) {
-      const float* a = g + iy * ys + ix * xs + izlo * zs;
-      const float* b = a + ys;
-      float* o = slab.data() + ix * sxs;
-      for (long j = 0; j < sxs; ++j) o[j] = (1 - ay) * a[j] + ay * b[j];
-    }
-    int u = 0;
-#if defined(__SSE2__)
-    // Four pixels at a time: the same operations in the same order as the scalar loop below
-    // (so the same bits), with the eight cell loads transposed into lanes.
-    const __m128 vzmin = _mm_set1_ps(zmin), vinv = _mm_set1_ps(inv_r), vpad = _mm_set1_ps(kPad);
-    const __m128 vone = _mm_set1_ps(1.0f), vzero = _mm_setzero_ps();
-    const __m128 vinf = _mm_set1_ps(std::numeric_limits<float>::infinity());
-    const __m128 vlo = _mm_set1_ps(static_cast<float>(izlo)), vnan = _mm_set1_ps(kInvalidDepth);
-    for (; u + 4 <= W; u += 4) {
-      const __m128 zin = _mm_loadu_ps(row + u);
-      const __m128 valid = _mm_and_ps(_mm_cmpgt_ps(zin, vzero), _mm_cmplt_ps(zin, vinf));
-      __m128 z = _mm_add_ps(_mm_mul_ps(_mm_sub_ps(zin, vzmin), vinv), vpad);
-      z = _mm_or_ps(_mm_and_ps(valid, z), _mm_andnot_ps(valid, vlo));  // Invalid: a safe cell.
-      const __m128i iz = _mm_cvttps_epi32(z);
-      const __m128 az = _mm_sub_ps(z, _mm_cvtepi32_ps(iz));
-      const __m128 ax = _mm_loadu_ps(&alpha_x[u]);
-      alignas(16) int32_t izs[4];
-      _mm_store_si128(reinterpret_cast<__m128i*>(izs), iz);
-      __m128 a[4], b[4];
-      for (int k = 0; k < 4; ++k) {
-        const float* c0 = slab.data() + slice_x[u + k] * sxs + (izs[k] - izlo) * zs;
-        a[k] = _mm_loadu_ps(c0);        // ix:     value, weight at iz; value, weight at iz + 1
-        b[k] = _mm_loadu_ps(c0 + sxs);  // ix + 1
-      }
-      _MM_TRANSPOSE4_PS(a[0], a[1], a[2], a[3]);  // a[0] = value at iz of the 4 pixels, ...
-      _MM_TRANSPOSE4_PS(b[0], b[1], b[2], b[3]);
-      const __m128 wx0 = _mm_sub_ps(vone, ax), wz0 = _mm_sub_ps(vone, az);
-      __m128 q[4];
-      for (int k = 0; k < 4; ++k) q[k] = _mm_add_ps(_mm_mul_ps(wx0, a[k]), _mm_mul_ps(ax, b[k]));
-      const __m128 value = _mm_add_ps(_mm_mul_ps(wz0, q[0]), _mm_mul_ps(az, q[2]));
-      const __m128 weight = _mm_add_ps(_mm_mul_ps(wz0, q[1]), _mm_mul_ps(az, q[3]));
-      const __m128 res = _mm_div_ps(value, weight);
-      _mm_storeu_ps(dst + u, _mm_or_ps(_mm_and_ps(valid, res), _mm_andnot_ps(valid, vnan)));
-    }
-#endif
-    for (; u < W; ++u) {
-      const float zin = row[u];
-      if (!ValidDepth(zin)) continue;  // Stays NaN.
-      const float z = (zin - zmin) * inv_r + kPad;
-      const long iz = static_cast<long>(z);
-      const float az = z - static_cast<float>(iz);
-      const float ax = alpha_x[u];
-      const float* c0 = slab.data() + slice_x[u] * sxs + (iz - izlo) * zs;  // ix: iz, iz + 1
-      const float* c1 = c0 + sxs;                                           // ix + 1
-      float q[4];
-      for (int k = 0; k < 4; ++k) q[k] = (1 - ax) * c0[k] + ax * c1[k];
-      const float value = (1 - az) * q[0] + az * q[2];
-      const float weight = (1 - az) * q[1] + az * q[3];
-      dst[u] = value / weight;
-    }
+    if (!(g.row_lo[v] <= g.row_hi[v])) continue;  // No valid pixel in this row.
+    SliceRow(&depth.data[size_t(v) * W], v, W, g, g.tmp.data(), &slab, &out->data[size_t(v) * W]);
   }
 }
-
 }  // namespace trailpatch

@@ -283,6 +283,50 @@ Eigen::Vector2i StartPixelIn(const Source& cloud, const Intrinsics& k,
   return best;
 }
 
+// Half-size of the search window containing the projection of the whole r ball: for
+// |p - c| <= r, |x_p / z_p - x_c / z_c| <= r sqrt(1 + (x_c / z_c)^2) / (z_c - r); +2 px for the
+// start pixel being up to 1.5 px from c's projection.
+inline Eigen::Vector2i SearchHalfWindow(const Intrinsics& k, const Eigen::Vector3f& c, const NeighbourhoodOptions& o) {
+  const double r = o.radius_m, zc = c.z(), near = zc - r;
+  auto half = [&](double f, double t) {
+    if (near <= 1e-3) return o.max_half_window_px;
+    const double h_px = std::ceil(f * r * std::sqrt(1.0 + t * t) / near) + 2.0;
+    return static_cast<int>(std::min<double>(h_px, o.max_half_window_px));
+  };
+  return Eigen::Vector2i(half(k.fx, c.x() / zc), half(k.fy, c.y() / zc));
+}
+
+// Few reachable pixels: enumerate them and draw the rest without replacement, continuing the
+// stream after the `trials` draws the sampling loop used (its lookahead drew past them).
+template <typename Source>
+void TakeTheRest(const Source& cloud, const NeighbourhoodOptions& o, uint64_t stream, long trials,
+                 Search<Source>* search, Neighbourhood* h) {
+  using S = Search<Source>;
+  S& s = *search;
+  const size_t want = static_cast<size_t>(o.max_points);
+  const uint32_t nw = static_cast<uint32_t>(s.window_pixels());
+  const uint32_t ww = static_cast<uint32_t>(s.window_width());
+  h->enumerated = true;
+  Rng rng(o.seed, stream);
+  for (long j = 0; j < trials; ++j) rng.Next();
+  std::vector<uint32_t> rest;
+  for (uint32_t i = 0; i < nw; ++i) {
+    const auto st = s.state(i);
+    if (st == S::kChosen || st == S::kCut) continue;
+    const int u = s.u0() + static_cast<int>(i % ww);
+    const int v = s.v0() + static_cast<int>(i / ww);
+    if (s.InBall(cloud.at(u, v)) && s.Reachable(u, v)) rest.push_back(i);
+  }
+  for (size_t j = 0; j < rest.size() && h->points.size() < want; ++j) {
+    std::swap(rest[j], rest[j + rng.Below(rest.size() - j)]);  // Partial Fisher-Yates.
+    const uint32_t i = rest[j];
+    const int u = s.u0() + static_cast<int>(i % ww), v = s.v0() + static_cast<int>(i / ww);
+    s.Choose(i);
+    h->points.push_back(cloud.at(u, v));
+    h->pixels.emplace_back(u, v);
+  }
+}
+
 template <typename Source>
 Neighbourhood Find(const Source& cloud, const Intrinsics& k, const Eigen::Vector3f& c,
                    uint64_t stream, const NeighbourhoodOptions& o) {
@@ -292,16 +336,7 @@ Neighbourhood Find(const Source& cloud, const Intrinsics& k, const Eigen::Vector
   h.start = StartPixelIn(cloud, k, c, o.radius_m);
   if (h.start.x() < 0) return h;
 
-  // Window containing the projection of the whole r ball: for |p - c| <= r,
-  // |x_p / z_p - x_c / z_c| <= r sqrt(1 + (x_c / z_c)^2) / (z_c - r); +2 px for the start pixel
-  // being up to 1.5 px from c's projection.
-  const double r = o.radius_m, zc = c.z(), near = zc - r;
-  auto half = [&](double f, double t) {
-    if (near <= 1e-3) return o.max_half_window_px;
-    const double h_px = std::ceil(f * r * std::sqrt(1.0 + t * t) / near) + 2.0;
-    return static_cast<int>(std::min<double>(h_px, o.max_half_window_px));
-  };
-  S s(cloud, k, c, h.start, Eigen::Vector2i(half(k.fx, c.x() / zc), half(k.fy, c.y() / zc)), o);
+  S s(cloud, k, c, h.start, SearchHalfWindow(k, c, o), o);
 
   const size_t want = static_cast<size_t>(o.max_points);
   h.points.reserve(want);
@@ -344,26 +379,7 @@ Neighbourhood Find(const Source& cloud, const Intrinsics& k, const Eigen::Vector
     if (!s.InBall(cloud.at(d.u, d.v)) || !s.Reachable(d.u, d.v)) continue;
     take(d.i, d.u, d.v);
   }
-  if (h.points.size() < want) {
-    // Few reachable pixels: enumerate them and draw the rest without replacement, continuing
-    // the stream after the t draws the loop used (the lookahead drew past them).
-    h.enumerated = true;
-    rng = Rng(o.seed, stream);
-    for (long j = 0; j < t; ++j) rng.Next();
-    std::vector<uint32_t> rest;
-    for (uint32_t i = 0; i < nw; ++i) {
-      const auto st = s.state(i);
-      if (st == S::kChosen || st == S::kCut) continue;
-      const int u = s.u0() + static_cast<int>(i % ww);
-      const int v = s.v0() + static_cast<int>(i / ww);
-      if (s.InBall(cloud.at(u, v)) && s.Reachable(u, v)) rest.push_back(i);
-    }
-    for (size_t j = 0; j < rest.size() && h.points.size() < want; ++j) {
-      std::swap(rest[j], rest[j + rng.Below(rest.size() - j)]);  // Partial Fisher-Yates.
-      const uint32_t i = rest[j];
-      take(i, s.u0() + static_cast<int>(i % ww), s.v0() + static_cast<int>(i / ww));
-    }
-  }
+  if (h.points.size() < want) TakeTheRest(cloud, o, stream, t, &s, &h);
   return h;
 }
 
