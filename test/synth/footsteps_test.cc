@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "synth_test_util.h"
 #include "test_util.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/synth/footsteps.h"
@@ -281,10 +282,7 @@ TEST(FootstepsTest, FeelFootKnownAnswers) {
 TEST(FootstepsTest, TrailWalkerStepsLikePeopleOnARoughTrail) {
   const uint64_t seed = test::BaseSeed() + 3;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  TerrainOptions to;
-  to.kind = "trail";
-  to.x_min_m = -2;
-  to.x_max_m = 30;
+  TerrainOptions to = test::TerrainOver("trail", 30);
   const TerrainDefinition def = GenerateTerrain(to, seed);
   ASSERT_EQ(def.kind, "trail");
   const Terrain trail(def);

@@ -24,6 +24,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A footsteps.csv as the single-walker generator wrote it: without the last two columns
+// (subject, pass).
+std::string WithoutWalkerColumns(const std::string& csv) {
+  std::string out;
+  for (size_t b = 0; b < csv.size();) {
+    const size_t e = csv.find('\n', b);
+    const std::string l = csv.substr(b, e - b);
+    out += l.substr(0, l.rfind(',', l.rfind(',') - 1)) + "\n";
+    b = e + 1;
+  }
+  return out;
+}
+
 std::map<std::string, std::string> ReadTree(const std::string& dir) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(dir))
@@ -246,13 +259,7 @@ TEST_F(GeneratedRecording, TruthFootstepsSubjectPassColumnsAndTheirErrors) {
   with_line3(body + ",2,1");  // A new walker must start at step 0.
   expect_error("step");
   // Files of the single-walker generator (no subject, pass columns) read as walker 1/1.
-  std::string old_format;
-  for (size_t b = 0; b < csv.size();) {
-    const size_t e = csv.find('\n', b);
-    const std::string l = csv.substr(b, e - b);
-    old_format += l.substr(0, l.rfind(',', l.rfind(',') - 1)) + "\n";
-    b = e + 1;
-  }
+  const std::string old_format = WithoutWalkerColumns(csv);
   WriteFileAtomic(copy + "/truth/footsteps.csv", old_format);
   const SynthTruth old = ReadSynthTruth(copy);
   ASSERT_EQ(old.footsteps.size(), truth.footsteps.size());
@@ -353,13 +360,7 @@ TEST(GeneratorTest, DefaultsKeepTheSingleWalkerOutput) {
     EXPECT_EQ(sha(ReadFileToString(dir + "/" + name)), hash) << name;
   // footsteps.csv without the two new trailing columns.
   const std::string csv = ReadFileToString(dir + "/truth/footsteps.csv");
-  std::string old_csv;
-  for (size_t b = 0; b < csv.size();) {
-    const size_t e = csv.find('\n', b);
-    const std::string l = csv.substr(b, e - b);
-    old_csv += l.substr(0, l.rfind(',', l.rfind(',') - 1)) + "\n";
-    b = e + 1;
-  }
+  const std::string old_csv = WithoutWalkerColumns(csv);
   EXPECT_EQ(sha(old_csv), "aca19d6c300e61ef9cb0179d0393156c870af02b8bc66e795d44e697d185b822");
   // footsteps.json with the old subject name and the old recording hash.
   Json ann = ReadJsonFile(dir + "/annotations/footsteps.json");

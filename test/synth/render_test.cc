@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "synth_test_util.h"
 #include "test_util.h"
 #include "trailpatch/synth/camera_path.h"
 #include "trailpatch/synth/render.h"
@@ -34,13 +35,15 @@ struct Scene {
     }
     renderer = std::make_unique<TerrainRenderer>(*terrain, k, ro, region, threads);
   }
+  // Renders frame i into *f and returns its world_from_cam.
+  const Eigen::Isometry3d& Render(size_t i, RenderedFrame* f) const {
+    renderer->Render(poses[i], f);
+    return poses[i];
+  }
 };
 
 TerrainDefinition Generated(const std::string& kind, uint64_t seed) {
-  TerrainOptions o;
-  o.kind = kind;
-  o.x_min_m = -2;
-  o.x_max_m = 10;
+  TerrainOptions o = test::TerrainOver(kind, 10);
   return GenerateTerrain(o, seed);
 }
 
@@ -51,8 +54,7 @@ Eigen::Vector3d PixelRay(const Intrinsics& k, int u, int v) {
 TEST(RenderTest, FlatGroundIsTheAnalyticPlane) {
   Scene s(TerrainDefinition{}, 1);
   RenderedFrame f;
-  s.renderer->Render(s.poses[0], &f);
-  const Eigen::Isometry3d& T = s.poses[0];
+  const Eigen::Isometry3d& T = s.Render(0, &f);
   size_t expected_hits = 0;
   for (int v = 0; v < s.k.height; ++v)
     for (int u = 0; u < s.k.width; ++u) {
@@ -75,8 +77,7 @@ TEST(RenderTest, FlatGroundIsTheAnalyticPlane) {
 // Every rendered pixel lies on the surface, and agrees with the exact marcher (first hit).
 void CheckAgainstReference(const Scene& s, size_t frame, int stride, size_t* compared) {
   RenderedFrame f;
-  s.renderer->Render(s.poses[frame], &f);
-  const Eigen::Isometry3d& T = s.poses[frame];
+  const Eigen::Isometry3d& T = s.Render(frame, &f);
   const Eigen::Vector3d o = T.translation();
   for (int v = 0; v < s.k.height; ++v)
     for (int u = 0; u < s.k.width; ++u) {
@@ -140,8 +141,7 @@ TEST(RenderTest, BoulderOccludesTheGroundBehindIt) {
   po.roll_wobble_deg = po.pitch_wobble_deg = po.yaw_wobble_deg = 0;
   Scene s(d, 1, po);
   RenderedFrame f;
-  s.renderer->Render(s.poses[0], &f);
-  const Eigen::Isometry3d& T = s.poses[0];
+  const Eigen::Isometry3d& T = s.Render(0, &f);
   size_t occluded = 0;
   for (int v = 0; v < s.k.height; ++v)
     for (int u = 0; u < s.k.width; ++u) {
@@ -166,8 +166,7 @@ TEST(RenderTest, BoulderOccludesTheGroundBehindIt) {
 TEST(RenderTest, IncidenceColourAndFootprintAreConsistent) {
   Scene s(Generated("rocks", test::BaseSeed() + 2), 30);
   RenderedFrame f;
-  s.renderer->Render(s.poses[15], &f);
-  const Eigen::Isometry3d& T = s.poses[15];
+  const Eigen::Isometry3d& T = s.Render(15, &f);
   const Box2d fp = TerrainRenderer::FrustumFootprint(s.k, T, s.ro.max_depth_m);
   const Rgb8 sky{170, 190, 212};
   for (int v = 0; v < s.k.height; v += 3)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "synth_test_util.h"
 #include "test_util.h"
 #include "trailpatch/synth/terrain.h"
 #include "trailpatch/util/error.h"
@@ -298,10 +299,7 @@ TEST(TerrainTest, TrailProfileKnownAnswer) {
 TEST(TerrainTest, TrailHasGradesRockTopsRidgesAndConcaveGaps) {
   const uint64_t seed = test::BaseSeed();
   SCOPED_TRACE("seed " + std::to_string(seed));
-  TerrainOptions o;
-  o.kind = "trail";
-  o.x_min_m = -2;
-  o.x_max_m = 20;
+  TerrainOptions o = test::TerrainOver("trail", 20);
   const TerrainDefinition d = GenerateTerrain(o, seed);
   ASSERT_FALSE(d.profile.empty());
   // Grades along the centre line and cross-slopes from the profile alone.
@@ -359,10 +357,7 @@ TEST(TerrainTest, TrailHasGradesRockTopsRidgesAndConcaveGaps) {
 }
 
 TEST(TerrainTest, TrailGenerationIsDeterministic) {
-  TerrainOptions o;
-  o.kind = "trail";
-  o.x_min_m = -2;
-  o.x_max_m = 12;
+  TerrainOptions o = test::TerrainOver("trail", 12);
   const Json a = GenerateTerrain(o, 5).ToJson();
   EXPECT_EQ(GenerateTerrain(o, 5).ToJson(), a);
   EXPECT_NE(GenerateTerrain(o, 6).ToJson(), a);
@@ -401,6 +396,17 @@ TEST(TerrainTest, TrailOptionErrorsNameTheField) {
   EXPECT_THROW(Terrain{d}, Error);
 }
 
+// a and b evaluate bit-identically at 5000 random points of [-3, x_max] x [-4, 4].
+void ExpectSameEvaluations(const Terrain& a, const Terrain& b, double x_max, Rng* rng) {
+  for (int i = 0; i < 5000; ++i) {
+    const double x = rng->Uniform(-3, x_max), y = rng->Uniform(-4, 4);
+    const TerrainPoint pa = a.Evaluate(x, y, true), pb = b.Evaluate(x, y, true);
+    ASSERT_EQ(pa.height_m, pb.height_m) << "at " << x << ", " << y;
+    ASSERT_EQ(pa.gradient, pb.gradient);
+    ASSERT_EQ(pa.hessian, pb.hessian);
+  }
+}
+
 TEST(TerrainTest, JsonRoundTripIsBitExact) {
   TerrainOptions o;
   o.kind = "steps";
@@ -410,22 +416,13 @@ TEST(TerrainTest, JsonRoundTripIsBitExact) {
   t.WriteJsonFile(path);
   const Terrain back = Terrain::ReadJsonFile(path);
   Rng rng(1);
-  for (int i = 0; i < 5000; ++i) {
-    const double x = rng.Uniform(-3, 25), y = rng.Uniform(-4, 4);
-    const TerrainPoint a = t.Evaluate(x, y, true), b = back.Evaluate(x, y, true);
-    ASSERT_EQ(a.height_m, b.height_m);
-    ASSERT_EQ(a.gradient, b.gradient);
-    ASSERT_EQ(a.hessian, b.hessian);
-  }
+  ExpectSameEvaluations(t, back, 25, &rng);
 }
 
 // The trail kind (a profile: format_version 2) round-trips bit for bit; a terrain without a
 // profile is still written as version 1, byte for byte as before version 2.
 TEST(TerrainTest, TrailJsonRoundTripIsBitExactAndVersioned) {
-  TerrainOptions o;
-  o.kind = "trail";
-  o.x_min_m = -2;
-  o.x_max_m = 15;
+  TerrainOptions o = test::TerrainOver("trail", 15);
   const Terrain t(GenerateTerrain(o, 11));
   const std::string dir = test::ScratchDir("terrain_json_trail");
   t.WriteJsonFile(dir + "/terrain.json");
@@ -436,13 +433,7 @@ TEST(TerrainTest, TrailJsonRoundTripIsBitExactAndVersioned) {
   const Terrain back = Terrain::ReadJsonFile(dir + "/terrain.json");
   EXPECT_EQ(back.ToJson(), t.ToJson());
   Rng rng(test::BaseSeed(), 3);
-  for (int i = 0; i < 5000; ++i) {
-    const double x = rng.Uniform(-3, 18), y = rng.Uniform(-4, 4);
-    const TerrainPoint a = t.Evaluate(x, y, true), b = back.Evaluate(x, y, true);
-    ASSERT_EQ(a.height_m, b.height_m);
-    ASSERT_EQ(a.gradient, b.gradient);
-    ASSERT_EQ(a.hessian, b.hessian);
-  }
+  ExpectSameEvaluations(t, back, 18, &rng);
   EXPECT_EQ(back.SlopeBound(), t.SlopeBound());
   EXPECT_EQ(back.HessianBound(1, 1.2, -0.1, 0.1), t.HessianBound(1, 1.2, -0.1, 0.1));
   // Without a profile: version 1, no "profile" key.
