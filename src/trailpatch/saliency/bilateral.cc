@@ -125,7 +125,10 @@ struct BilateralGrid {
   long gx = 0, gy = 0, gz = 0;  // Cells along x, y, z (with the padding).
   // Layout [iy][ix][iz][value, weight]: z is contiguous so the slice reads (iz, iz + 1) of one
   // column as four adjacent floats.
-  long zs = 2, xs = 0, ys = 0;  // Floats per cell, per column, per grid row.
+  // Floats per cell (a compile-time constant: the index arithmetic and the z blur are built
+  // around it), per column, per grid row.
+  static constexpr long zs = 2;
+  long xs = 0, ys = 0;
   std::vector<float> grid, tmp;
   // Per-column splat index and slice coordinate (the u part of PCL's arithmetic).
   std::vector<int> splat_x, slice_x;
@@ -189,13 +192,17 @@ constexpr int kParts = 4;  // Also the SSE2 lane count of the splat loop (lane k
 // and returns the row's smallest and largest valid depth in *lo, *hi.
 inline void SplatRow(const float* row, int W, const BilateralGrid& g, float* parts, float* lo_out,
                      float* hi_out) {
+  // Everything the loops read, in locals: the SSE stores below may alias any memory, and would
+  // make the compiler reload what it reaches through g.
   const long xs = g.xs, ys = g.ys, zs = g.zs;
+  const int* splat_x = g.splat_x.data();
+  const float zmin = g.zmin, inv_r = g.inv_r;
   const float inf = std::numeric_limits<float>::infinity();
   int u = 0;
   float lo = inf, hi = -inf;
 #if defined(__SSE2__)
   // Four pixels at a time: their cells in lanes (invalid pixels: a flag), then the adds.
-  const __m128 vzmin = _mm_set1_ps(g.zmin), vinv = _mm_set1_ps(g.inv_r), vhalf = _mm_set1_ps(0.5f);
+  const __m128 vzmin = _mm_set1_ps(zmin), vinv = _mm_set1_ps(inv_r), vhalf = _mm_set1_ps(0.5f);
   const __m128 vzero = _mm_setzero_ps();
   const __m128 vinf = _mm_set1_ps(inf), vninf = _mm_set1_ps(-inf);
   __m128 vlo = vinf, vhi = vninf;
@@ -216,7 +223,7 @@ inline void SplatRow(const float* row, int W, const BilateralGrid& g, float* par
     _mm_store_ps(zs4, z);
     for (int k = 0; k < kParts; ++k) {
       if (!(ok >> k & 1)) continue;
-      float* c = parts + k * ys + g.splat_x[u + k] * xs + (izs[k] + kPad) * zs;
+      float* c = parts + k * ys + splat_x[u + k] * xs + (izs[k] + kPad) * zs;
       c[0] += zs4[k];
       c[1] += 1.0f;
     }
@@ -234,8 +241,8 @@ inline void SplatRow(const float* row, int W, const BilateralGrid& g, float* par
     if (!ValidDepth(z)) continue;
     lo = std::min(lo, z);
     hi = std::max(hi, z);
-    const long iz = g.SplatZ(z);
-    float* c = parts + (u % kParts) * ys + g.splat_x[u] * xs + iz * zs;
+    const long iz = static_cast<long>((z - zmin) * inv_r + 0.5f) + kPad;  // g.SplatZ(z).
+    float* c = parts + (u % kParts) * ys + splat_x[u] * xs + iz * zs;
     c[0] += z;
     c[1] += 1.0f;
   }
@@ -311,7 +318,10 @@ inline void SliceRow(const float* row, int v, int W, const BilateralGrid& g, con
     float* o = slab + ix * sxs;
     for (long j = 0; j < sxs; ++j) o[j] = (1 - ay) * a[j] + ay * b[j];
   }
+  // What the loops read, in locals (the SSE stores may alias any memory: see SplatRow).
   const float zmin = g.zmin, inv_r = g.inv_r;
+  const float* alpha_x = g.alpha_x.data();
+  const int* slice_x = g.slice_x.data();
   int u = 0;
 #if defined(__SSE2__)
   // Four pixels at a time: the same operations in the same order as the scalar loop below
@@ -327,12 +337,12 @@ inline void SliceRow(const float* row, int v, int W, const BilateralGrid& g, con
     z = _mm_or_ps(_mm_and_ps(valid, z), _mm_andnot_ps(valid, vlo));  // Invalid: a safe cell.
     const __m128i iz = _mm_cvttps_epi32(z);
     const __m128 az = _mm_sub_ps(z, _mm_cvtepi32_ps(iz));
-    const __m128 ax = _mm_loadu_ps(&g.alpha_x[u]);
+    const __m128 ax = _mm_loadu_ps(alpha_x + u);
     alignas(16) int32_t izs[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(izs), iz);
     __m128 a[4], b[4];
     for (int k = 0; k < 4; ++k) {
-      const float* c0 = slab + g.slice_x[u + k] * sxs + (izs[k] - izlo) * zs;
+      const float* c0 = slab + slice_x[u + k] * sxs + (izs[k] - izlo) * zs;
       a[k] = _mm_loadu_ps(c0);        // ix:     value, weight at iz; value, weight at iz + 1
       b[k] = _mm_loadu_ps(c0 + sxs);  // ix + 1
     }
@@ -353,9 +363,9 @@ inline void SliceRow(const float* row, int v, int W, const BilateralGrid& g, con
     const float z = (zin - zmin) * inv_r + kPad;
     const long iz = static_cast<long>(z);
     const float az = z - static_cast<float>(iz);
-    const float ax = g.alpha_x[u];
-    const float* c0 = slab + g.slice_x[u] * sxs + (iz - izlo) * zs;  // ix: iz, iz + 1
-    const float* c1 = c0 + sxs;                                      // ix + 1
+    const float ax = alpha_x[u];
+    const float* c0 = slab + slice_x[u] * sxs + (iz - izlo) * zs;  // ix: iz, iz + 1
+    const float* c1 = c0 + sxs;                                    // ix + 1
     float q[4];
     for (int k = 0; k < 4; ++k) q[k] = (1 - ax) * c0[k] + ax * c1[k];
     const float value = (1 - az) * q[0] + az * q[2];
