@@ -70,7 +70,7 @@ TEST(PatchSerialize, FitJsonHasTheCliFieldsAndNoNaN) {
   ASSERT_TRUE(fit.ok());
   const Json j = PatchFitToJson(fit, true);
   for (const char* key : {"status", "surface", "boundary", "k", "kmin", "kmax", "r", "center",
-                          "normal", "d", "residual_rms_m", "coverage", "iterations", "covariance",
+                          "normal", "d", "residual_rms_m", "coverage", "iterations", "solver_exit", "covariance",
                           "covariance_rank", "normal_covariance"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["status"], "ok");
@@ -81,6 +81,7 @@ TEST(PatchSerialize, FitJsonHasTheCliFieldsAndNoNaN) {
   const PatchFit failed = FitPatch(std::vector<Eigen::Vector3d>(3, Eigen::Vector3d(0, 0, 1)), options);
   const Json f = PatchFitToJson(failed, true);
   EXPECT_EQ(f["status"], "too_few_points");
+  EXPECT_EQ(f["solver_exit"], "none");
   EXPECT_EQ(f["kmin"].get<double>(), 0.0);
   EXPECT_EQ(f.dump().find("null"), std::string::npos);
 }

@@ -254,11 +254,33 @@ enum class FitStatus {
 // "rejected_curvature", "rejected_residual", "rejected_coverage".
 const char* FitStatusName(FitStatus status);
 
+// Why the Levenberg-Marquardt solve whose solution the fit kept stopped (step 5 says how each
+// rule is measured; with two weighted rounds, the second round's). The converged ones and
+// kStalled are convergence; kMaxIterations and kNonFinite are not (status kNotConverged).
+enum class SolverExit {
+  kNone,               // No LM ran: a jet (surface_order 3, 4), InitialPatchGuess, or a failure
+                       // before step 5.
+  kConvergedStep,      // step
+  kConvergedGradient,  // gradient
+  kConvergedCost,      // cost
+  kConvergedExact,     // exact
+  kStalled,            // stalled
+  kMaxIterations,      // Out of iterations (or every step rejected) while still descending.
+  kNonFinite,          // A non-finite cost or step.
+  // kAuto's free refinement gave up: its Gauss-Newton model no longer reaches the cost the F test
+  // needs. That solution is never kept, so a PatchFit does not report it.
+  kTargetOutOfReach,
+};
+// "none", "converged_step", "converged_gradient", "converged_cost", "converged_exact", "stalled",
+// "max_iterations", "non_finite", "target_out_of_reach".
+const char* SolverExitName(SolverExit exit);
+
 struct PatchFit {
   FitStatus status = FitStatus::kTooFewPoints;
   Patch patch;           // Valid when status is kOk or a rejection; zeros when the fit failed.
   int num_points = 0;
   int iterations = 0;    // LM iterations over all solves.
+  SolverExit solver_exit = SolverExit::kNone;  // Of the solve that was kept.
   // The vertex stayed on the centroid line (kCentroidLine, or kAuto without refinement); false
   // for kRay, whose vertex is on the anchor's ray.
   bool center_on_centroid_line = false;

@@ -76,6 +76,7 @@ Json PatchFitToJson(const PatchFit& fit, bool with_covariance) {
   j["status"] = FitStatusName(fit.status);
   j["num_points"] = fit.num_points;
   j["iterations"] = fit.iterations;
+  j["solver_exit"] = SolverExitName(fit.solver_exit);
   j["residual_rms_m"] = fit.residual_rms_m;
   j["algebraic_rms_m"] = fit.algebraic_rms_m;
   j["coverage"] = fit.coverage;
