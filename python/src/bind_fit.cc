@@ -42,9 +42,7 @@ void CheckOrThrow(const FitOptions& o, const std::string& where) {
   if (!o.Check(&why)) ThrowError(where, 0, "options", why);
 }
 
-}  // namespace
-
-void BindFit(py::module_& m) {
+void BindKinectNoiseModel(py::module_& m) {
   py::class_<KinectNoiseModel>(m, "KinectNoiseModel",
                                "Kinect point covariances (weighted fit, covariance): axial "
                                "sigma = axial_base_m + axial_quadratic_per_m (z - axial_offset_m)^2, "
@@ -60,7 +58,11 @@ void BindFit(py::module_& m) {
                      "[px] Lateral sigma.")
       .def_readwrite("focal_px", &KinectNoiseModel::focal_px,
                      "[px] Focal length turning lateral_px into metres.");
+}
 
+// One chained class definition with a documented attribute per FitOptions field (23 of them):
+// long, but a flat list.
+void BindFitOptions(py::module_& m) {
   py::class_<FitOptions>(m, "FitOptions", R"doc(
 Every option of the patch fit (patch/fit.h documents each field, its unit and default).
 FitOptions(**fields) takes the keys of a pipeline config's "fit" object (to_dict() gives them)
@@ -140,7 +142,9 @@ fit; every field is also an attribute. check() raises trailpatch.Error for inval
       .def("__repr__", [](const FitOptions& o) {
         return "trailpatch.FitOptions(**" + FitOptionsToJson(o).dump() + ")";
       });
+}
 
+void BindPatchFit(py::module_& m) {
   py::class_<PatchFit>(m, "PatchFit", R"doc(
 A fitted patch and how the fit went. status is 'ok', a failure (too_few_points, degenerate,
 depth_jump, not_converged, ...) or a validation rejection; the patch fields are zeros when the
@@ -182,6 +186,11 @@ fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trail
                      "Points the fit used.")
       .def_readonly("iterations", &PatchFit::iterations,
                      "LM iterations over all solves (0 for a jet).")
+      .def_property_readonly(
+          "solver_exit", [](const PatchFit& f) { return SolverExitName(f.solver_exit); },
+          "Why the LM solve the fit kept stopped: converged_step, converged_gradient, "
+          "converged_cost, converged_exact, stalled (converged), max_iterations, non_finite, or "
+          "none when no LM ran (a jet, or a failure before the solve).")
       .def_readonly("center_on_centroid_line", &PatchFit::center_on_centroid_line,
                      "The vertex stayed on the centroid line.")
       .def_property_readonly(
@@ -210,46 +219,77 @@ fit failed. Curvatures use the paper's sign (bowl positive). to_dict() is `trail
                SurfaceTypeName(f.patch.surface) + " kmin " + std::to_string(f.patch.kmin()) +
                " kmax " + std::to_string(f.patch.kmax()) + ">";
       });
+}
 
-  m.def(
-      "fit_patch",
-      [](const PointArray& points, std::optional<std::string> center,
-         std::optional<FitOptions> options, std::optional<Eigen::Vector3d> anchor, bool validate,
-         std::optional<bool> covariance, std::optional<py::dict> validation) {
-        if (points.ndim() != 2 || points.shape(1) != 3)
-          ThrowError("fit_patch", 0, "points",
-                     "expected an N x 3 array, got " + std::to_string(points.ndim()) +
-                         " dimensions" +
-                         (points.ndim() >= 2 ? " of shape (" + std::to_string(points.shape(0)) +
-                                                   ", " + std::to_string(points.shape(1)) + ")"
-                                             : std::string()));
-        FitOptions o = options ? *options : FitOptions();
-        if (center) o.center = CenterFromName("fit_patch", *center);
-        if (covariance) o.compute_covariance = *covariance;
-        if (anchor && o.center != CenterMode::kRay)
-          ThrowError("fit_patch", 0, "anchor", "only with center='ray'");
-        CheckOrThrow(o, "fit_patch");
-        ValidationOptions v;
-        if (validation) {
-          // Read as a pipeline config's "validation" object (same keys, checks and messages).
-          PipelineOptions p;
-          p.UpdateFromJson(JsonReader(Json{{"validation", ToJson(*validation, "validation")}},
-                                      "fit_patch"));
-          v = p.validation;
-        }
-        // Eigen::Vector3d is three packed doubles: a C-contiguous N x 3 float64 array is read
-        // in place.
-        const auto* p = reinterpret_cast<const Eigen::Vector3d*>(points.data());
-        const size_t n = static_cast<size_t>(points.shape(0));
-        const Eigen::Vector3d* a = anchor ? &*anchor : nullptr;
-        py::gil_scoped_release release;
-        return validate ? FitAndValidatePatch(p, n, o, v, nullptr, a)
-                        : FitPatch(p, n, o, nullptr, a);
-      },
-      py::arg("points"), py::arg("center") = py::none(), py::arg("options") = py::none(),
-      py::arg("anchor") = py::none(), py::arg("validate") = true,
-      py::arg("covariance") = py::none(), py::arg("validation") = py::none(),
-      R"doc(Fits a curved contact patch (paper Sec. II) to N x 3 points [m] given in the sensor's
+// fit_patch(points, ...): the options as `trailpatch fit` reads them, then FitPatch without the
+// GIL.
+PatchFit FitPatchFromPython(const PointArray& points, std::optional<std::string> center,
+                            std::optional<FitOptions> options,
+                            std::optional<Eigen::Vector3d> anchor, bool validate,
+                            std::optional<bool> covariance, std::optional<py::dict> validation) {
+  if (points.ndim() != 2 || points.shape(1) != 3)
+    ThrowError("fit_patch", 0, "points",
+               "expected an N x 3 array, got " + std::to_string(points.ndim()) +
+                   " dimensions" +
+                   (points.ndim() >= 2 ? " of shape (" + std::to_string(points.shape(0)) +
+                                             ", " + std::to_string(points.shape(1)) + ")"
+                                       : std::string()));
+  FitOptions o = options ? *options : FitOptions();
+  if (center) o.center = CenterFromName("fit_patch", *center);
+  if (covariance) o.compute_covariance = *covariance;
+  if (anchor && o.center != CenterMode::kRay)
+    ThrowError("fit_patch", 0, "anchor", "only with center='ray'");
+  CheckOrThrow(o, "fit_patch");
+  ValidationOptions v;
+  if (validation) {
+    // Read as a pipeline config's "validation" object (same keys, checks and messages).
+    PipelineOptions p;
+    p.UpdateFromJson(JsonReader(Json{{"validation", ToJson(*validation, "validation")}},
+                                "fit_patch"));
+    v = p.validation;
+  }
+  // Eigen::Vector3d is three packed doubles: a C-contiguous N x 3 float64 array is read
+  // in place.
+  const auto* p = reinterpret_cast<const Eigen::Vector3d*>(points.data());
+  const size_t n = static_cast<size_t>(points.shape(0));
+  const Eigen::Vector3d* a = anchor ? &*anchor : nullptr;
+  py::gil_scoped_release release;
+  return validate ? FitAndValidatePatch(p, n, o, v, nullptr, a)
+                  : FitPatch(p, n, o, nullptr, a);
+}
+
+// bench/python: the same FitPatch timed in C++, no binding in the loop, in the same process.
+double TimeFitPatch(const PointArray& points, int calls, int repeats) {
+  if (points.ndim() != 2 || points.shape(1) != 3 || calls < 1 || repeats < 1)
+    ThrowError("_time_fit_patch", "expected N x 3 points, calls >= 1, repeats >= 1");
+  const auto* p = reinterpret_cast<const Eigen::Vector3d*>(points.data());
+  const size_t n = static_cast<size_t>(points.shape(0));
+  const FitOptions o;
+  std::vector<double> per_call_s;
+  py::gil_scoped_release release;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    double sink = 0;
+    for (int c = 0; c < calls; ++c) sink += FitPatch(p, n, o).patch.k.x();
+    const auto t1 = std::chrono::steady_clock::now();
+    if (sink == 12345.678) per_call_s.push_back(0);  // Keeps the fits from being elided.
+    per_call_s.push_back(std::chrono::duration<double>(t1 - t0).count() / calls);
+  }
+  std::sort(per_call_s.begin(), per_call_s.end());
+  return per_call_s[per_call_s.size() / 2];
+}
+
+}  // namespace
+
+void BindFit(py::module_& m) {
+  BindKinectNoiseModel(m);
+  BindFitOptions(m);
+  BindPatchFit(m);
+  m.def("fit_patch", &FitPatchFromPython, py::arg("points"), py::arg("center") = py::none(),
+        py::arg("options") = py::none(), py::arg("anchor") = py::none(),
+        py::arg("validate") = true, py::arg("covariance") = py::none(),
+        py::arg("validation") = py::none(),
+        R"doc(Fits a curved contact patch (paper Sec. II) to N x 3 points [m] given in the sensor's
 frame, as `trailpatch fit` does: Steps 1-12, then the validation of Steps 13-15 unless
 validate=False (thresholds: the defaults, or `validation`, a dict with the keys of a pipeline
 config's "validation": min_curvature_per_m, max_curvature_per_m, max_residual_rms_m,
@@ -258,31 +298,9 @@ covariance override `options` (a FitOptions; default FitOptions()); anchor: a po
 the vertex lies on with center='ray'. A float64 C-contiguous array is read without a copy.
 Returns a PatchFit; a failed fit is a status, not an exception.)doc");
 
-  // bench/python: the same FitPatch timed in C++, no binding in the loop, in the same process.
-  m.def(
-      "_time_fit_patch",
-      [](const PointArray& points, int calls, int repeats) {
-        if (points.ndim() != 2 || points.shape(1) != 3 || calls < 1 || repeats < 1)
-          ThrowError("_time_fit_patch", "expected N x 3 points, calls >= 1, repeats >= 1");
-        const auto* p = reinterpret_cast<const Eigen::Vector3d*>(points.data());
-        const size_t n = static_cast<size_t>(points.shape(0));
-        const FitOptions o;
-        std::vector<double> per_call_s;
-        py::gil_scoped_release release;
-        for (int r = 0; r < repeats; ++r) {
-          const auto t0 = std::chrono::steady_clock::now();
-          double sink = 0;
-          for (int c = 0; c < calls; ++c) sink += FitPatch(p, n, o).patch.k.x();
-          const auto t1 = std::chrono::steady_clock::now();
-          if (sink == 12345.678) per_call_s.push_back(0);  // Keeps the fits from being elided.
-          per_call_s.push_back(std::chrono::duration<double>(t1 - t0).count() / calls);
-        }
-        std::sort(per_call_s.begin(), per_call_s.end());
-        return per_call_s[per_call_s.size() / 2];
-      },
-      py::arg("points"), py::arg("calls"), py::arg("repeats"),
-      "Median over `repeats` of the per-call seconds of `calls` C++ FitPatch calls (default "
-      "options, no validation) on `points`: the binding-free reference of bench/python.");
+  m.def("_time_fit_patch", &TimeFitPatch, py::arg("points"), py::arg("calls"), py::arg("repeats"),
+        "Median over `repeats` of the per-call seconds of `calls` C++ FitPatch calls (default "
+        "options, no validation) on `points`: the binding-free reference of bench/python.");
 }
 
 }  // namespace trailpatch::python

@@ -62,6 +62,20 @@ def test_same_as_cli_fit_json(tmp_path):
         assert tp.fit_patch(pts, **kwargs).to_dict() == cli, extra
 
 
+def test_solver_exit():
+    pts = paraboloid(2.0, 5.0, n=100)
+    p = tp.fit_patch(pts, center="centroid_line")
+    assert p.ok and p.solver_exit.startswith("converged_"), p.solver_exit
+    assert p.to_dict()["solver_exit"] == p.solver_exit
+    one = tp.FitOptions(center="centroid_line", max_iterations=1)
+    noisy = pts + np.random.default_rng(3).normal(0, 0.001, pts.shape)
+    q = tp.fit_patch(noisy, options=one)
+    assert q.status == "not_converged" and q.solver_exit == "max_iterations"
+    jet = tp.fit_patch(pts, options=tp.FitOptions.accurate(), anchor=[0, 0, 1.0])
+    assert jet.ok and jet.iterations == 0 and jet.solver_exit == "none"
+    assert tp.fit_patch(np.zeros((3, 3))).solver_exit == "none"
+
+
 def test_layouts_give_the_same_fit():
     pts = paraboloid(2.0, 9.0, n=60)
     ref = tp.fit_patch(pts).to_dict()

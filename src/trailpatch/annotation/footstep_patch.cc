@@ -17,27 +17,6 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(c) * 180.0 / kPi;
 }
 
-// A closed polyline around the boundary in the local xy plane (counter-clockwise).
-std::vector<Eigen::Vector2d> LocalBoundary(const Patch& p, int samples) {
-  std::vector<Eigen::Vector2d> out;
-  if (p.boundary == BoundaryType::kRectangle) {
-    const int per_side = std::max(2, samples / 4);
-    const Eigen::Vector2d corners[4] = {{p.d.x(), -p.d.y()}, {p.d.x(), p.d.y()},
-                                        {-p.d.x(), p.d.y()}, {-p.d.x(), -p.d.y()}};
-    for (int s = 0; s < 4; ++s)
-      for (int i = 0; i < per_side; ++i) {
-        const double t = static_cast<double>(i) / per_side;
-        out.push_back((1 - t) * corners[s] + t * corners[(s + 1) % 4]);
-      }
-  } else {
-    for (int i = 0; i < samples; ++i) {
-      const double t = 2 * kPi * i / samples;
-      out.emplace_back(p.d.x() * std::cos(t), p.d.y() * std::sin(t));
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 bool FootstepPatchOptions::Check(std::string* why) const {
@@ -133,9 +112,9 @@ FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d
       out.has_dong = true;
       out.dong_deg = AngleDeg(out.fit.patch.Normal(), -frame.gravity_in_cam);
     }
-    for (const Eigen::Vector2d& u : LocalBoundary(out.fit.patch, options.boundary_samples)) {
+    for (const Eigen::Vector3d& p : PatchBoundary(out.fit.patch, options.boundary_samples)) {
       double pu = 0, pv = 0;
-      if (frame.intrinsics.Project(out.fit.patch.ExplicitWorld(u), &pu, &pv))
+      if (frame.intrinsics.Project(p, &pu, &pv))
         out.boundary_px.emplace_back(pu, pv);
     }
   }

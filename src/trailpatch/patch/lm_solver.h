@@ -117,25 +117,58 @@ inline void DampingAfterReject(double* lambda, double* nu) {
   *nu *= 2.0;
 }
 
-// Levenberg-Marquardt as documented in fit.h, step 5. With target_cost >= 0 the solve gives up
-// (not converged) as soon as, at a new linearisation, even the undamped Gauss-Newton model
-// predicts a cost above target_cost: kAuto's free refinement is only kept below that cost.
-// Long (~85 lines) because it is one loop whose accept / reject / stop branches share the
-// linearisation, the damping and the cost history; its pieces are named above.
-template <typename Model>
-LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
-                 const FitOptions& options, int max_iterations, double lambda0, State* state,
-                 double target_cost = -1.0) {
-  using Vec = typename Model::Vec;
-  const Vec inv_scale = Model::Scales(nb.rho).cwiseInverse();
+// "exact": the cost a fit of exact data leaves, kExactCostPerPoint n rho^2 w_mean (w null: 1).
+inline double ExactCost(const Neighbourhood& nb, const double* w) {
   double w_mean = 1.0;
   if (w) {
     w_mean = 0.0;
     for (size_t i = 0; i < nb.n; ++i) w_mean += w[i];
     w_mean /= static_cast<double>(nb.n);
   }
-  const double exact_cost = kExactCostPerPoint * static_cast<double>(nb.n) * nb.rho * nb.rho * w_mean;
+  return kExactCostPerPoint * static_cast<double>(nb.n) * nb.rho * nb.rho * w_mean;
+}
 
+// Whether the trial point of a step whose model predicts a decrease `predicted` lowers `cost`;
+// its normal equations into `trial_ne` when it does. They usually come in the same pass as its
+// cost (most steps are accepted, so this saves a pass per iteration). After a rejected step
+// (`cost_first`) the trial's cost is computed alone first: the kAuto free refinement often
+// rejects many steps in a row while lambda grows, and a cost pass is a fraction of a
+// normal-equations pass. Either way the accepted state, its normal equations and its cost are
+// the same bits.
+template <typename Model>
+bool AcceptTrial(const Model& model, const State& trial, const Neighbourhood& nb, const double* w,
+                 double cost, double predicted, bool cost_first, Normal<Model>* trial_ne) {
+  const auto lowers = [cost](double c) { return std::isfinite(c) && cost - c > 0.0; };
+  if (!(predicted > 0.0)) return false;
+  if (cost_first && !lowers(CostOnly<Model::M>(trial, nb, w))) return false;
+  *trial_ne = Evaluate(model, trial, nb, w);
+  return lowers(trial_ne->cost);
+}
+
+// cost_at[i % (kStallWindow + 1)]: the cost when iteration i began.
+using CostHistory = std::array<double, kStallWindow + 1>;
+
+// Out of iterations, or every step rejected up to kMaxDamping: if the cost has not fallen by
+// more than kStallWindow * cost_tolerance of itself over the last kStallWindow iterations, the
+// solve sits at its floor (quantised or rounded data leave no measurable descent).
+inline bool Stalled(const CostHistory& cost_at, int iterations, double cost,
+                    double cost_tolerance) {
+  if (iterations < kStallWindow) return false;
+  const double before = cost_at[(iterations - kStallWindow) % (kStallWindow + 1)];
+  return before - cost <= kStallWindow * cost_tolerance * cost;
+}
+
+// Levenberg-Marquardt as documented in fit.h, step 5. With target_cost >= 0 the solve gives up
+// (not converged) as soon as, at a new linearisation, even the undamped Gauss-Newton model
+// predicts a cost above target_cost: kAuto's free refinement is only kept below that cost.
+template <typename Model>
+LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
+                 const FitOptions& options, int max_iterations, double lambda0, State* state,
+                 double target_cost = -1.0) {
+  using Vec = typename Model::Vec;
+  using Mat = typename ScaledSystem<Model>::Mat;
+  const Vec inv_scale = Model::Scales(nb.rho).cwiseInverse();
+  const double exact_cost = ExactCost(nb, w);
   LmResult result;
   auto stop = [&result](SolverExit why, bool converged) {
     result.exit = why;
@@ -145,8 +178,7 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
   Normal<Model> ne = Evaluate(model, *state, nb, w);
   if (!std::isfinite(ne.cost)) return stop(SolverExit::kNonFinite, false);
   if (!(ne.cost > exact_cost)) return stop(SolverExit::kConvergedExact, true);
-  // cost_at[i % (kStallWindow + 1)]: the cost when iteration i began.
-  std::array<double, kStallWindow + 1> cost_at{};
+  CostHistory cost_at{};
   double lambda = lambda0, nu = 2.0;
   bool fresh = true;  // `ne` is a new linearisation (start, or an accepted step).
   bool cost_first = false;  // The last step was rejected: test the next one's cost alone first.
@@ -165,9 +197,9 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
       }
       fresh = false;
     }
-    typename ScaledSystem<Model>::Mat H = sys.As;
+    Mat H = sys.As;
     H.diagonal() += lambda * sys.D;
-    Eigen::LLT<typename ScaledSystem<Model>::Mat> llt(H);
+    Eigen::LLT<Mat> llt(H);
     if (llt.info() != Eigen::Success) {
       DampingAfterReject(&lambda, &nu);
       continue;
@@ -180,23 +212,13 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
     // 2 lambda delta^T D delta = -b^T delta + lambda delta^T D delta.
     const double predicted = step_s.dot(lambda * sys.D.cwiseProduct(step_s) - sys.bs);
     const State trial = model.Update(*state, inv_scale.cwiseProduct(step_s));
-    // The normal equations at the trial point usually come in the same pass as its cost (most
-    // steps are accepted, so this saves a pass per iteration). After a rejected step the next
-    // trial's cost is computed alone first: the kAuto free refinement often rejects many steps
-    // in a row while lambda grows, and a cost pass is a fraction of a normal-equations pass.
-    // Either way the accepted state, its normal equations and its cost are the same bits.
-    // A trial is accepted when the model predicts a decrease and the cost does decrease.
-    const auto lowers = [&](double cost) { return std::isfinite(cost) && ne.cost - cost > 0.0; };
-    bool accepted = predicted > 0.0 && (!cost_first || lowers(CostOnly<Model::M>(trial, nb, w)));
     Normal<Model> trial_ne;
-    if (accepted) {
-      trial_ne = Evaluate(model, trial, nb, w);
-      accepted = lowers(trial_ne.cost);
-    }
+    const bool accepted =
+        AcceptTrial(model, trial, nb, w, ne.cost, predicted, cost_first, &trial_ne);
     cost_first = !accepted;
     if (!accepted) {
       DampingAfterReject(&lambda, &nu);
-      if (!(lambda < kMaxDamping)) break;  // No step of any length lowers the cost: see below.
+      if (!(lambda < kMaxDamping)) break;  // No step of any length lowers the cost: Stalled().
       continue;
     }
     const double actual = ne.cost - trial_ne.cost;
@@ -208,14 +230,8 @@ LmResult SolveLm(const Model& model, const Neighbourhood& nb, const double* w,
     if (ne.cost <= exact_cost) return stop(SolverExit::kConvergedExact, true);
     if (actual <= options.cost_tolerance * old_cost) return stop(SolverExit::kConvergedCost, true);
   }
-  // Out of iterations, or every step rejected up to kMaxDamping. If the cost has not fallen by
-  // more than kStallWindow * cost_tolerance of itself over the last kStallWindow iterations, the
-  // solve sits at its floor (quantised or rounded data leave no measurable descent).
-  if (result.iterations >= kStallWindow) {
-    const double before = cost_at[(result.iterations - kStallWindow) % (kStallWindow + 1)];
-    if (before - ne.cost <= kStallWindow * options.cost_tolerance * ne.cost)
-      return stop(SolverExit::kStalled, true);
-  }
+  if (Stalled(cost_at, result.iterations, ne.cost, options.cost_tolerance))
+    return stop(SolverExit::kStalled, true);
   return stop(SolverExit::kMaxIterations, false);
 }
 

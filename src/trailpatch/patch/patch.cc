@@ -132,25 +132,38 @@ bool Patch::Check(std::string* why) const {
   return true;
 }
 
-double DistanceToParaboloid(const Eigen::Vector2d& k, const Eigen::Vector3d& q,
-                            Eigen::Vector3d* closest) {
-  // Bracket of admissible t: 1 + t k_i > 0. Ends from axes with q_i != 0 are poles of g (g -> -inf
-  // at the lower end, +inf at the upper end); ends from axes with q_i == 0 are "ring" ends where
-  // g stays finite and the closest points may leave the axis plane.
+namespace {
+
+// Bracket of admissible t for DistanceToParaboloid: 1 + t k_i > 0. Ends from axes with q_i != 0
+// are poles of g (g -> -inf at the lower end, +inf at the upper end); ends from axes with
+// q_i == 0 are "ring" ends where g stays finite and the closest points may leave the axis plane.
+struct DistanceBracket {
   double pole_lo = -kInf, pole_hi = kInf, ring_lo = -kInf, ring_hi = kInf;
   int ring_lo_axis = -1, ring_hi_axis = -1;
-  for (int i = 0; i < 2; ++i) {
-    if (k[i] == 0.0) continue;
-    const double end = -1.0 / k[i];
-    const bool pole = q[i] != 0.0;
-    if (k[i] > 0.0) {
-      if (pole) pole_lo = std::max(pole_lo, end);
-      else if (end > ring_lo) ring_lo = end, ring_lo_axis = i;
-    } else {
-      if (pole) pole_hi = std::min(pole_hi, end);
-      else if (end < ring_hi) ring_hi = end, ring_hi_axis = i;
+
+  DistanceBracket(const Eigen::Vector2d& k, const Eigen::Vector3d& q) {
+    for (int i = 0; i < 2; ++i) {
+      if (k[i] == 0.0) continue;
+      const double end = -1.0 / k[i];
+      const bool pole = q[i] != 0.0;
+      if (k[i] > 0.0) {
+        if (pole) pole_lo = std::max(pole_lo, end);
+        else if (end > ring_lo) ring_lo = end, ring_lo_axis = i;
+      } else {
+        if (pole) pole_hi = std::min(pole_hi, end);
+        else if (end < ring_hi) ring_hi = end, ring_hi_axis = i;
+      }
     }
   }
+};
+
+}  // namespace
+
+double DistanceToParaboloid(const Eigen::Vector2d& k, const Eigen::Vector3d& q,
+                            Eigen::Vector3d* closest) {
+  const DistanceBracket br(k, q);
+  const double pole_lo = br.pole_lo, pole_hi = br.pole_hi, ring_lo = br.ring_lo,
+               ring_hi = br.ring_hi;
   // c_i = k_i q_i^2 (0 for an axis that drops out): g = q_z + t - 1/2 sum c_i w_i^2 and
   // g' = 1 + sum k_i c_i w_i^3 with w_i = 1 / (1 + t k_i).
   const double cx = k.x() * q.x() * q.x(), cy = k.y() * q.y() * q.y();
@@ -183,9 +196,9 @@ double DistanceToParaboloid(const Eigen::Vector2d& k, const Eigen::Vector3d& q,
   int free_axis = -1;
   const double lo = std::max(pole_lo, ring_lo), hi = std::min(pole_hi, ring_hi);
   if (ring_lo > pole_lo && g_of(ring_lo, nullptr) >= 0.0) {
-    t = ring_lo, free_axis = ring_lo_axis;
+    t = ring_lo, free_axis = br.ring_lo_axis;
   } else if (ring_hi < pole_hi && g_of(ring_hi, nullptr) <= 0.0) {
-    t = ring_hi, free_axis = ring_hi_axis;
+    t = ring_hi, free_axis = br.ring_hi_axis;
   } else {
     // Newton from t = 0 (always admissible), safeguarded by bisection inside [a, b]. At t = 0
     // all w_i = 1: the first evaluation needs no division.
@@ -230,6 +243,28 @@ std::vector<Eigen::Vector3d> SamplePatch(const Patch& patch, size_t n, Rng* rng)
   out.reserve(n);
   for (size_t i = 0; i < n; ++i)
     out.push_back(R * patch.ExplicitLocal(SampleInBoundary(patch, rng)) + patch.c);
+  return out;
+}
+
+std::vector<Eigen::Vector3d> PatchBoundary(const Patch& patch, int points) {
+  std::vector<Eigen::Vector2d> rim;  // Local xy.
+  const double dx = patch.d.x(), dy = patch.d.y();
+  if (patch.boundary == BoundaryType::kRectangle) {
+    const int per_side = std::max(2, points / 4);
+    const Eigen::Vector2d corners[4] = {{-dx, -dy}, {dx, -dy}, {dx, dy}, {-dx, dy}};
+    for (int e = 0; e < 4; ++e)
+      for (int i = 0; i < per_side; ++i)
+        rim.push_back(corners[e] + (corners[(e + 1) % 4] - corners[e]) * (double(i) / per_side));
+  } else {
+    for (int a = 0; a < points; ++a) {
+      const double t = 2.0 * kPi * a / points;
+      rim.push_back({dx * std::cos(t), dy * std::sin(t)});
+    }
+  }
+  const Eigen::Matrix3d R = patch.Rotation();
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(rim.size());
+  for (const Eigen::Vector2d& u : rim) out.push_back(R * patch.ExplicitLocal(u) + patch.c);
   return out;
 }
 

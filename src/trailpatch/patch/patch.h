@@ -103,6 +103,11 @@ struct Patch {
 double DistanceToParaboloid(const Eigen::Vector2d& k, const Eigen::Vector3d& q,
                             Eigen::Vector3d* closest = nullptr);
 
+// The boundary as a closed polyline on the surface, world frame (drawing): counter-clockwise
+// in the local xy plane, the last point not repeated. A rectangle: max(2, points / 4) points per
+// side from the corner (-dx, -dy); an ellipse or circle: `points` at equal angles from +x.
+std::vector<Eigen::Vector3d> PatchBoundary(const Patch& patch, int points);
+
 // A point u drawn uniformly over the boundary's area (ellipse/circle by sqrt-radius sampling).
 Eigen::Vector2d SampleInBoundary(const Patch& patch, Rng* rng);
 // `n` world points on the surface over u drawn uniformly inside the boundary (tests, pictures).

@@ -131,7 +131,7 @@ void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double of
     triangles->InsertNextCell(3, ids);
   };
   const double dx = patch.d.x(), dy = patch.d.y();
-  std::vector<Eigen::Vector2d> rim;  // Boundary polyline in local xy.
+  int rim_count = 0;  // Points of the boundary polyline: the mesh's outer vertices.
   if (patch.boundary == BoundaryType::kRectangle) {
     const int n = grid;
     for (int j = 0; j <= n; ++j)
@@ -142,10 +142,7 @@ void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double of
         tri(a, b, d);
         tri(a, d, c);
       }
-    const Eigen::Vector2d corners[4] = {{-dx, -dy}, {dx, -dy}, {dx, dy}, {-dx, dy}};
-    for (int e = 0; e < 4; ++e)
-      for (int i = 0; i < n; ++i)
-        rim.push_back(corners[e] + (corners[(e + 1) % 4] - corners[e]) * (double(i) / n));
+    rim_count = 4 * n;
   } else {
     // Ellipse / circle: u = (dx rho cos t, dy rho sin t), rings rho = r / nr.
     const int nr = std::max(2, grid / 2), na = std::max(16, 2 * grid);
@@ -162,10 +159,7 @@ void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double of
         tri(ring(r, a), ring(r + 1, a), ring(r + 1, a + 1));
         tri(ring(r, a), ring(r + 1, a + 1), ring(r, a + 1));
       }
-    for (int a = 0; a < na; ++a) {
-      const double t = 2.0 * kPi * a / na;
-      rim.push_back({dx * std::cos(t), dy * std::sin(t)});
-    }
+    rim_count = na;
   }
   // The rim: a closed polyline in a darker shade, a little further toward the eye so it draws
   // over the surface's edge.
@@ -173,9 +167,8 @@ void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double of
   const unsigned char dark[3] = {static_cast<unsigned char>(colour.r * 0.55),
                                  static_cast<unsigned char>(colour.g * 0.55),
                                  static_cast<unsigned char>(colour.b * 0.55)};
-  for (const Eigen::Vector2d& u : rim) {
-    const Eigen::Vector3d local(u.x(), u.y(), 0.5 * (kx * u.x() * u.x() + ky * u.y() * u.y()));
-    Eigen::Vector3d p = R * local + patch.c;
+  const std::vector<Eigen::Vector3d> rim = PatchBoundary(patch, rim_count);
+  for (Eigen::Vector3d p : rim) {
     p += toward_eye(p, 1.5);
     rim_points->InsertNextPoint(p.x(), p.y(), p.z());
     rim_colours->InsertNextTypedTuple(dark);
