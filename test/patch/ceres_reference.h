@@ -1,5 +1,5 @@
 // The reference fit: the same algebraic residual of Eq. 1 minimised by a full ceres::Problem with
-// automatic derivatives (DENSE_QR Levenberg-Marquardt), independent of fit.cc's hand-written
+// automatic derivatives (DENSE_QR Levenberg-Marquardt), independent of lm_solver.h's hand-written
 // Jacobians and LM loop. Used by the tests (agreement) and the benchmark (speed ratio).
 //   free:  parameters k (2), r (3, angle-axis of world_from_local), c (3)
 //   line:  parameters k (2), r (3), t (1) with c = m + t n0 (SPL's centroid-line constraint),

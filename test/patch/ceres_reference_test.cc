@@ -1,4 +1,4 @@
-// Our hand-written LM (fit.cc) against a full ceres::Problem with automatic derivatives on the
+// Our hand-written LM (lm_solver.h) against a full ceres::Problem with automatic derivatives on the
 // same algebraic residual from the same start: the two must find the same minimum. With tight
 // stopping tolerances (those of the reference) they agree to 1e-6 1/m and 1e-7 rad, which checks
 // the analytic Jacobians and the LM loop; with the default tolerances (fit.h, step 5) our fit

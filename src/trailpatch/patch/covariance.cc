@@ -59,7 +59,8 @@ void Covariance(const Model& model, bool on_line, const State& s, const Neighbou
   for (size_t i = 0; i < n; ++i) {
     const PointTerms t = Terms<Model::M>(s, nb.q[i]);
     const Eigen::Vector3d gw = s.R * t.g;
-    w[i] = (weighted ? 1.0 / std::max(gw.dot(cov[i] * gw), kMinResidualVariance) : 1.0) * (kernel ? kernel[i] : 1.0);
+    w[i] = (weighted ? 1.0 / std::max(gw.dot(cov[i] * gw), kMinResidualVariance) : 1.0) *
+           (kernel ? kernel[i] : 1.0);
     const Vec j = inv_scale.cwiseProduct(model.Row(lin, t));
     H.noalias() += (w[i] * j) * j.transpose();
     if (on_line) Gc.noalias() -= (w[i] * j) * gw.transpose();

@@ -126,7 +126,7 @@
 //     function theorem with the Gauss-Newton Hessian H = J^T W J (W = diag(1/sigma_i^2) for the
 //     weighted fit, I otherwise, giving the sandwich form H^-1 J^T diag(sigma^2) J H^-1), and
 //     for the centroid-line model also through the line itself (centroid m and PCA normal n0
-//     move with the points; see Covariance() in fit.cc). H^-1 is the pseudo-inverse of the scaled
+//     move with the points; see covariance.cc). H^-1 is the pseudo-inverse of the scaled
 //     matrix dropping eigenvalues below 1e-10 of the largest: directions the points do not
 //     determine (turning a circular or plane patch about its normal) get 0 variance and
 //     covariance_rank < 6 (line) / 8 (free) says so. A jet (surface_order 3, 4) is propagated

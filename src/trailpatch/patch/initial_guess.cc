@@ -72,7 +72,8 @@ Eigen::Vector3d RayCrossing(const QuadricGraph& g, const Eigen::Vector3d& o,
                             const Eigen::Vector3d& u, double rho) {
   // z(x, y) along o + s u: A s^2 + B s + C = 0.
   auto quad = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
-    return 0.5 * (g.a * p.x() * q.x() + g.b * (p.x() * q.y() + p.y() * q.x()) + g.c * p.y() * q.y());
+    return 0.5 *
+           (g.a * p.x() * q.x() + g.b * (p.x() * q.y() + p.y() * q.x()) + g.c * p.y() * q.y());
   };
   const double A = quad(u, u);
   const double B = 2.0 * quad(o, u) + g.d * u.x() + g.e * u.y() - u.z();

@@ -21,8 +21,9 @@ Json PatchToJson(const Patch& patch);
 Patch PatchFromJson(const JsonReader& j);
 
 // A fit result (`trailpatch fit --json`): {"status" (FitStatusName), the PatchToJson fields,
-//  "num_points", "iterations", "solver_exit" (SolverExitName), "residual_rms_m", "algebraic_rms_m", "coverage",
-//  "coverage_good_cells", "coverage_cells", "center_on_centroid_line"}; with `with_covariance`
+//  "num_points", "iterations", "solver_exit" (SolverExitName), "residual_rms_m",
+//  "algebraic_rms_m", "coverage", "coverage_good_cells", "coverage_cells",
+//  "center_on_centroid_line"}; with `with_covariance`
 // also "covariance" (8x8 rows over kx, ky, rx, ry, rz, cx, cy, cz [1/m, rad, m]),
 // "covariance_rank" and "normal_covariance" (3x3 [rad^2]), zeros when has_covariance is false.
 // A failed fit keeps every key (its patch fields are the zeros of PatchFit).
