@@ -1,7 +1,7 @@
 # Tests of the geometry and patch modules (issue 3).
 trailpatch_add_test(patch_test
   SRCS so3_test.cc patch_model_test.cc fit_test.cc covariance_test.cc serialize_test.cc
-       fit_bounds_test.cc ray_fit_test.cc solver_exit_test.cc
+       fit_bounds_test.cc fit_api_test.cc ray_fit_test.cc solver_exit_test.cc
   DEPS trailpatch_patch)
 
 # FitPatch on the real PCL floor frames (organized PCD through trailpatch_sensor; Stage I and

@@ -13,9 +13,7 @@
 namespace trailpatch {
 namespace {
 
-constexpr SurfaceType kAllTypes[] = {SurfaceType::kElliptic, SurfaceType::kHyperbolic,
-                                     SurfaceType::kCylindric, SurfaceType::kCircular,
-                                     SurfaceType::kPlane};
+constexpr const auto& kAllTypes = test::kAllSurfaceTypes;
 
 // Step 7: with many Gaussian points the bounds contain the boundary probability of them.
 TEST(FitBounds, ContainTheRequestedProbability) {

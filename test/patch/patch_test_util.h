@@ -15,6 +15,11 @@
 
 namespace trailpatch::test {
 
+// Every surface type, in the order of SurfaceType.
+inline constexpr SurfaceType kAllSurfaceTypes[] = {SurfaceType::kElliptic, SurfaceType::kHyperbolic,
+                                                   SurfaceType::kCylindric, SurfaceType::kCircular,
+                                                   SurfaceType::kPlane};
+
 // Curvatures [1/m] of a given type: magnitudes 1.5..15 (rocks of radius 7 cm .. 70 cm), signs
 // random, the pair well away (>= 5 tol) from the classification boundaries of tol = 0.1.
 inline Eigen::Vector2d RandomCurvatures(SurfaceType type, Rng* rng) {

@@ -12,9 +12,7 @@
 namespace trailpatch {
 namespace {
 
-constexpr SurfaceType kCurvedTypes[] = {SurfaceType::kElliptic, SurfaceType::kHyperbolic,
-                                        SurfaceType::kCylindric, SurfaceType::kCircular,
-                                        SurfaceType::kPlane};
+constexpr const auto& kCurvedTypes = test::kAllSurfaceTypes;
 
 // Noise-free paraboloids, the anchor on the ray through the true vertex (at another depth): the
 // fit is the truth, the vertex exactly where that ray meets the surface, with and without the
