@@ -173,5 +173,24 @@ TEST(PatchModel, DistanceToParaboloidMatchesBruteForce) {
   EXPECT_LT(ring, h);
 }
 
+// PatchBoundary: a closed counter-clockwise polyline on the surface, on the boundary.
+TEST(PatchModel, BoundaryPolylineLiesOnTheBoundaryAndTheSurface) {
+  Rng rng(test::BaseSeed(), 49);
+  for (SurfaceType type : {SurfaceType::kElliptic, SurfaceType::kCylindric, SurfaceType::kCircular}) {
+    const Patch p = test::RandomPatch(type, &rng);
+    const std::vector<Eigen::Vector3d> rim = PatchBoundary(p, 72);
+    ASSERT_EQ(rim.size(), 72u) << SurfaceTypeName(type);  // Rectangle: 4 sides of 72 / 4.
+    double area2 = 0.0;  // Twice the signed area of the local polygon: > 0 counter-clockwise.
+    for (size_t i = 0; i < rim.size(); ++i) {
+      const Eigen::Vector3d q = p.ToLocal(rim[i]);
+      const Eigen::Vector3d r = p.ToLocal(rim[(i + 1) % rim.size()]);
+      EXPECT_NEAR(p.BoundaryFunction(q.head<2>()), 0.0, 1e-9);
+      EXPECT_NEAR(p.ImplicitLocal(q), 0.0, 1e-9);
+      area2 += q.x() * r.y() - r.x() * q.y();
+    }
+    EXPECT_GT(area2, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace trailpatch
