@@ -35,8 +35,9 @@ Eigen::Vector3d SurfacePoint(const Patch& patch, const Eigen::Matrix3d& R, const
   return R * local + patch.c;
 }
 
-// The surface triangles; returns the boundary polyline in local xy.
-std::vector<Eigen::Vector2d> AppendSurface(const Patch& patch, const Rgb8& colour, int grid, const TowardEye& shift,
+// The surface triangles; returns how many points the boundary polyline has (the mesh's outer
+// vertices, so the rim meets the surface's edge).
+int AppendSurface(const Patch& patch, const Rgb8& colour, int grid, const TowardEye& shift,
                                            const PatchMeshArrays& out) {
   const Eigen::Matrix3d R = patch.Rotation();
   const double kx = patch.k.x(), ky = patch.k.y();
@@ -56,7 +57,6 @@ std::vector<Eigen::Vector2d> AppendSurface(const Patch& patch, const Rgb8& colou
     out.triangles->InsertNextCell(3, ids);
   };
   const double dx = patch.d.x(), dy = patch.d.y();
-  std::vector<Eigen::Vector2d> rim;
   if (patch.boundary == BoundaryType::kRectangle) {
     const int n = grid;
     for (int j = 0; j <= n; ++j)
@@ -67,11 +67,7 @@ std::vector<Eigen::Vector2d> AppendSurface(const Patch& patch, const Rgb8& colou
         tri(a, b, d);
         tri(a, d, c);
       }
-    const Eigen::Vector2d corners[4] = {{-dx, -dy}, {dx, -dy}, {dx, dy}, {-dx, dy}};
-    for (int e = 0; e < 4; ++e)
-      for (int i = 0; i < n; ++i)
-        rim.push_back(corners[e] + (corners[(e + 1) % 4] - corners[e]) * (double(i) / n));
-    return rim;
+    return 4 * n;
   }
   // Ellipse / circle: u = (dx rho cos t, dy rho sin t), rings rho = r / nr.
   const int nr = std::max(2, grid / 2), na = std::max(16, 2 * grid);
@@ -88,24 +84,19 @@ std::vector<Eigen::Vector2d> AppendSurface(const Patch& patch, const Rgb8& colou
       tri(ring(r, a), ring(r + 1, a), ring(r + 1, a + 1));
       tri(ring(r, a), ring(r + 1, a + 1), ring(r, a + 1));
     }
-  for (int a = 0; a < na; ++a) {
-    const double t = 2.0 * kPi * a / na;
-    rim.push_back({dx * std::cos(t), dy * std::sin(t)});
-  }
-  return rim;
+  return na;
 }
 
 // The rim: a closed polyline in a darker shade, a little further toward the eye so it draws
 // over the surface's edge.
-void AppendRim(const Patch& patch, const Rgb8& colour, const std::vector<Eigen::Vector2d>& rim,
-               const TowardEye& shift, const PatchMeshArrays& out) {
-  const Eigen::Matrix3d R = patch.Rotation();
+void AppendRim(const Patch& patch, const Rgb8& colour, int rim_points, const TowardEye& shift,
+               const PatchMeshArrays& out) {
+  const std::vector<Eigen::Vector3d> rim = PatchBoundary(patch, rim_points);
   const vtkIdType rim_base = out.rim_points->GetNumberOfPoints();
   const unsigned char dark[3] = {static_cast<unsigned char>(colour.r * 0.55),
                                  static_cast<unsigned char>(colour.g * 0.55),
                                  static_cast<unsigned char>(colour.b * 0.55)};
-  for (const Eigen::Vector2d& u : rim) {
-    Eigen::Vector3d p = SurfacePoint(patch, R, u);
+  for (Eigen::Vector3d p : rim) {
     p += shift(p, 1.5);
     out.rim_points->InsertNextPoint(p.x(), p.y(), p.z());
     out.rim_colours->InsertNextTypedTuple(dark);
@@ -121,8 +112,7 @@ void AppendRim(const Patch& patch, const Rgb8& colour, const std::vector<Eigen::
 void AppendPatchMesh(const Patch& patch, const Rgb8& colour, int grid, double offset_m, double pixel_per_m,
                      const Eigen::Vector3d& eye, const PatchMeshArrays& out) {
   const TowardEye shift{eye, offset_m, pixel_per_m};
-  const std::vector<Eigen::Vector2d> rim = AppendSurface(patch, colour, grid, shift, out);
-  AppendRim(patch, colour, rim, shift, out);
+  AppendRim(patch, colour, AppendSurface(patch, colour, grid, shift, out), shift, out);
 }
 
 Eigen::Vector3d MedianPoint(std::vector<Eigen::Vector3f> pts) {
