@@ -8,9 +8,9 @@
 #include "frame_selection.h"
 #include "pipeline_args.h"
 #include "recording_options.h"
+#include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/util/error.h"
-#include "trailpatch/util/strings.h"
 
 namespace trailpatch {
 
@@ -42,36 +42,31 @@ int RunAuto(int argc, char** argv) {
                                    : ParseFrameList(args.Get("frames"), rec->size());
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
-  const AutoRunResult r = RunAuto(*rec, o);
+  const AutoRun r = RunAuto(*rec, o);
 
   const std::string out = args.Get("out");
-  const std::string timings =
-      (EndsWith(out, ".json") ? out.substr(0, out.size() - 5) : out) + ".timings.json";
-  WriteJsonFile(out, r.output);
-  WriteJsonFile(timings, r.timings);
-  const Json& s = r.output["summary"];
-  const Json& m = r.timings["median_ms"];
+  const std::string timings = TimingsPathFor(out);
+  WriteAutoRun(r, out, timings);
+  const AutoRunSummary& s = r.summary;
+  const AutoRunTimings& t = r.timings;
   std::printf("auto: %zu frames processed (%zu without gravity, %zu bad), %zu patches fitted, "
               "%zu valid, dropped %.1f %%\n",
-              r.frames_processed, r.frames_skipped, r.bad_frames, r.fitted, r.valid,
-              100.0 * s["dropped_fraction"].get<double>());
+              s.frames_processed, s.frames_without_gravity, s.bad_frames, s.patches_fitted, s.valid,
+              100.0 * s.dropped_fraction);
   std::printf("auto: median per frame %.2f ms (stage I %.2f, II-III %.2f, IV %.2f); %.0f valid "
               "patches/s on %d threads\n",
-              m["total"].get<double>(), m["stage1"].get<double>(), m["stage2_3"].get<double>(),
-              m["stage4"].get<double>(), r.timings["valid_patches_per_s"].get<double>(),
-              r.timings["threads"].get<int>());
-  const size_t warmup = r.timings["warmup_frames"].get<size_t>();
-  if (warmup > 0 && r.timings["median_over"] == kMedianAfterWarmup)
+              t.median_ms.total_ms, t.median_ms.stage1_ms, t.median_ms.stage2_3_ms,
+              t.median_ms.stage4_ms, t.valid_patches_per_s, t.threads);
+  if (t.warmup_frames > 0 && std::string(t.median_over) == kMedianAfterWarmup)
     std::printf("auto: the median leaves out each thread's first frame (%zu, buffers allocated: "
                 "%.2f ms)\n",
-                warmup, r.timings["warmup_median_ms"]["total"].get<double>());
-  else if (warmup > 0)
+                t.warmup_frames, t.warmup_median_ms->total_ms);
+  else if (t.warmup_frames > 0)
     std::printf("auto: every frame was its thread's first (buffers allocated): the median "
                 "includes that cost\n");
   std::printf("auto: wrote %s and %s\n", out.c_str(), timings.c_str());
-  for (const auto& b : r.output["bad_frames"])
-    std::fprintf(stderr, "warning: skipped frame %d: %s\n", b["frame"].get<int>(),
-                 b["error"].get<std::string>().c_str());
+  for (const BadFrame& b : r.bad_frames)
+    std::fprintf(stderr, "warning: skipped frame %d: %s\n", static_cast<int>(b.frame), b.error.c_str());
   return 0;
 }
 

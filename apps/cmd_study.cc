@@ -31,15 +31,13 @@ int RunHumanCommand(int argc, char** argv) {
   o.pipeline = PipelineOptionsFrom(args);
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
-  const Json h = RunHuman(*rec, ann, args.Get("annotations"), o);
-  WriteJsonFile(args.Get("out"), h);
-  const Json& s = h["summary"];
-  std::printf("human: %d footsteps, %d patches fitted (%d valid, %d rejected by validation), %d failed\n",
-              s["footsteps"].get<int>(), s["fitted"].get<int>(), s["valid"].get<int>(),
-              s["fitted"].get<int>() - s["valid"].get<int>(), s["failed"].get<int>());
-  for (const auto& f : h["failed"])
-    std::printf("  footstep %d (frame %d): %s\n", f["footstep_id"].get<int>(), f["frame"].get<int>(),
-                f["reason"].get<std::string>().c_str());
+  const HumanRun h = RunHuman(*rec, ann, args.Get("annotations"), o);
+  WriteHumanRun(h, args.Get("out"));
+  const HumanRunSummary& s = h.summary;
+  std::printf("human: %zu footsteps, %zu patches fitted (%zu valid, %zu rejected by validation), %zu failed\n",
+              s.footsteps, s.fitted, s.valid, s.fitted - s.valid, s.failed);
+  for (const HumanFailure& f : h.failed)
+    std::printf("  footstep %d (frame %lld): %s\n", f.footstep_id, f.frame, f.reason.c_str());
   std::printf("human: wrote %s\n", args.Get("out").c_str());
   return 0;
 }
@@ -93,10 +91,9 @@ int RunReport(int argc, char** argv) {
   o.scene = ParseScene(args.Get("scene"));
   o.scene_frame = args.GetInt("scene-frame");
   o.version = TRAILPATCH_VERSION;
-  const Json r = WriteReport(h, a, args.Get("out"), o);
+  const ReportResult r = WriteReport(h, a, args.Get("out"), o);
   std::printf("%s", ReadFileToString(args.Get("out") + "/table1.md").c_str());
-  if (!r["scene"]["rendered"].get<bool>())
-    std::fprintf(stderr, "report: no 3D picture: %s\n", r["scene"]["why"].get<std::string>().c_str());
+  if (!r.scene.rendered) std::fprintf(stderr, "report: no 3D picture: %s\n", r.scene.why.c_str());
   std::printf("report: %s/index.html\n", args.Get("out").c_str());
   return 0;
 }
@@ -113,15 +110,14 @@ int RunExperimentCommand(int argc, char** argv) {
   o.profile = args.Has("profile") ? args.Get("profile") : "";
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
-  const Json s = RunExperiment(args.positionals()[0], args.Get("out"), o);
+  const ExperimentResult s = RunExperiment(args.positionals()[0], args.Get("out"), o);
   std::printf("%s", ReadFileToString(args.Get("out") + "/report/table1.md").c_str());
-  const Json& w = s["wall_s"];
+  const ExperimentResult::WallTimes& w = s.wall_s;
   std::printf("experiment: %zu human patches, %zu frames, %zu auto patches in %.2f s "
               "(human %.2f, auto %.2f, report %.2f; data %.2f)\n",
-              s["human_patches"].get<size_t>(), s["auto_frames"].get<size_t>(),
-              s["auto_valid_patches"].get<size_t>(), w["total"].get<double>(), w["human"].get<double>(),
-              w["auto"].get<double>(), w["report"].get<double>(), w["data"].get<double>());
-  std::printf("experiment: report at %s\n", s["report"].get<std::string>().c_str());
+              s.human_patches, s.auto_frames, s.auto_valid_patches, w.total, w.human, w.automatic,
+              w.report, w.data);
+  std::printf("experiment: report at %s\n", s.report.c_str());
   return 0;
 }
 

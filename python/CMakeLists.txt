@@ -14,7 +14,7 @@ pybind11_add_module(trailpatch_python
   src/module.cc src/py_json.cc src/columns.cc src/bind_recording.cc src/bind_fit.cc
   src/bind_pipeline.cc)
 target_link_libraries(trailpatch_python PRIVATE trailpatch_sensor trailpatch_patch
-                                                trailpatch_pipeline simdjson::simdjson)
+                                                trailpatch_pipeline trailpatch_io simdjson::simdjson)
 target_compile_definitions(trailpatch_python PRIVATE TRAILPATCH_VERSION="${PROJECT_VERSION}")
 set_target_properties(trailpatch_python PROPERTIES OUTPUT_NAME _trailpatch
                       LIBRARY_OUTPUT_DIRECTORY ${TRAILPATCH_PYTHON_DIR})

@@ -157,9 +157,9 @@ void BM_RecordingThreads(benchmark::State& state) {
   o.progress = false;
   size_t valid = 0;
   for (auto _ : state) {
-    AutoRunResult r = RunAuto(*d.recording, o);
+    AutoRun r = RunAuto(*d.recording, o);
     valid = r.valid;
-    benchmark::DoNotOptimize(r.output);
+    benchmark::DoNotOptimize(r.frames);
   }
   state.counters["frames_per_s"] = benchmark::Counter(
       static_cast<double>(kRecordingFrames) * state.iterations(), benchmark::Counter::kIsRate);

@@ -9,6 +9,7 @@
 #include "bindings.h"
 #include "columns.h"
 #include "py_json.h"
+#include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/pipeline/options.h"
 #include "trailpatch/pipeline/pipeline.h"
@@ -50,9 +51,7 @@ void CheckOrThrow(const PipelineOptions& o) {
   if (!o.Check(&why)) throw Error("pipeline options: " + why);  // As `trailpatch auto` says it.
 }
 
-}  // namespace
-
-void BindPipeline(py::module_& m) {
+void BindOptions(py::module_& m) {
   py::class_<PipelineOptions> c(m, "PipelineOptions", R"doc(
 Every parameter of the automatic pipeline (pipeline/options.h). PipelineOptions(profile=
 "accurate", **fields) starts from a profile ('accurate' or 'paper') and applies fields with the
@@ -114,7 +113,9 @@ config `auto` writes into its output; from_json(path) reads a config file.)doc")
     Field(c, section, [section](const PipelineOptions& o) { return ToPython(o.ToJson()[section]); },
           std::string("The config's \"") + section +
               "\" object as a dict (a copy: assign a dict of fields to change them).");
+}
 
+void BindFrameResult(py::module_& m) {
   py::class_<FrameResult>(m, "FrameResult", R"doc(
 The pipeline on one frame: seed counts per step, stage timings and every fitted patch.
 to_dict() is the frame's object in `trailpatch auto`'s output; patches_table() its patches as
@@ -132,8 +133,7 @@ columns, exactly as read_auto() gives them for that output.)doc")
       .def_property_readonly(
           "seeds",
           [](const FrameResult& r) -> py::object {
-            const Json j = FrameResultToJson(r);
-            return j.contains("seeds") ? ToPython(j["seeds"]) : py::none();
+            return r.processed ? ToPython(SeedCountsToJson(r)) : py::object(py::none());
           },
           "The seeds' fates per step (valid_points_D, in_roi, removed_don, ..., valid), as "
           "`auto` writes them; None when not processed.")
@@ -161,7 +161,38 @@ columns, exactly as read_auto() gives them for that output.)doc")
           },
           "The patches as a dict of NumPy columns (pandas.DataFrame(res.patches_table())); the "
           "columns read_auto() documents.");
+}
 
+// The vectors of frames and options from Python, as `trailpatch auto` takes them.
+AutoRunOptions RunAutoOptions(const Recording& rec, std::optional<PipelineOptions> options,
+                              std::optional<std::vector<long long>> frames, int threads,
+                              std::optional<std::string> thresholds) {
+  AutoRunOptions o;
+  if (options) o.pipeline = *options;
+  if (thresholds) o.thresholds = Thresholds::FromJsonFile(*thresholds);
+  if (frames) {
+    for (long long i : *frames) {
+      if (i < 0 || i >= static_cast<long long>(rec.size()))
+        ThrowError("run_auto", 0, "frames",
+                   "frame " + std::to_string(i) + " out of range: the recording has " +
+                       std::to_string(rec.size()) + " frames");
+      o.frames.push_back(static_cast<size_t>(i));
+    }
+    std::sort(o.frames.begin(), o.frames.end());
+    o.frames.erase(std::unique(o.frames.begin(), o.frames.end()), o.frames.end());
+    if (o.frames.empty()) ThrowError("run_auto", 0, "frames", "expected at least one frame");
+  }
+  o.threads = threads;
+  o.progress = false;
+  o.version = TRAILPATCH_VERSION;
+  return o;
+}
+
+}  // namespace
+
+void BindPipeline(py::module_& m) {
+  BindOptions(m);
+  BindFrameResult(m);
   m.def(
       "process_frame",
       [](const Frame& frame, std::optional<PipelineOptions> options) {
@@ -180,30 +211,13 @@ patches as `trailpatch auto` on that frame. Releases the GIL (threads run frames
       [](const Recording& rec, std::optional<PipelineOptions> options,
          std::optional<std::vector<long long>> frames, int threads,
          std::optional<std::string> thresholds) {
-        AutoRunOptions o;
-        if (options) o.pipeline = *options;
-        if (thresholds) o.thresholds = Thresholds::FromJsonFile(*thresholds);
-        if (frames) {
-          for (long long i : *frames) {
-            if (i < 0 || i >= static_cast<long long>(rec.size()))
-              ThrowError("run_auto", 0, "frames",
-                         "frame " + std::to_string(i) + " out of range: the recording has " +
-                             std::to_string(rec.size()) + " frames");
-            o.frames.push_back(static_cast<size_t>(i));
-          }
-          std::sort(o.frames.begin(), o.frames.end());
-          o.frames.erase(std::unique(o.frames.begin(), o.frames.end()), o.frames.end());
-          if (o.frames.empty()) ThrowError("run_auto", 0, "frames", "expected at least one frame");
-        }
-        o.threads = threads;
-        o.progress = false;
-        o.version = TRAILPATCH_VERSION;
-        AutoRunResult r;
+        const AutoRunOptions o = RunAutoOptions(rec, options, frames, threads, thresholds);
+        AutoRun r;
         {
           py::gil_scoped_release release;
           r = RunAuto(rec, o);
         }
-        return py::make_tuple(ToPython(r.output), ToPython(r.timings));
+        return py::make_tuple(ToPython(AutoRunToJson(r)), ToPython(AutoRunTimingsToJson(r)));
       },
       py::arg("recording"), py::arg("options") = py::none(), py::arg("frames") = py::none(),
       py::arg("threads") = 0, py::arg("thresholds") = py::none(),

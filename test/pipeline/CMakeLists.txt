@@ -1,6 +1,6 @@
 trailpatch_add_test(pipeline_test
   SRCS options_test.cc pipeline_test.cc
-  DEPS trailpatch_pipeline trailpatch_synth)
+  DEPS trailpatch_pipeline trailpatch_io trailpatch_synth)
 
 # Accuracy against the analytic truth (issue 13): the default trail, and strongly curved spots.
 trailpatch_add_test(synth_truth_test

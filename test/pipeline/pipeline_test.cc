@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "test_util.h"
+#include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/pipeline/pipeline.h"
 #include "trailpatch/sensor/recording.h"
@@ -69,12 +70,12 @@ TEST(Pipeline, OutputIsByteIdenticalForASeedWhateverTheThreadCount) {
   AutoRunOptions o;
   o.progress = false;
   o.threads = 1;
-  const std::string one = DumpJson(RunAuto(*rec, o).output);
+  const std::string one = DumpJson(AutoRunToJson(RunAuto(*rec, o)));
   o.threads = 3;
-  const std::string three = DumpJson(RunAuto(*rec, o).output);
+  const std::string three = DumpJson(AutoRunToJson(RunAuto(*rec, o)));
   EXPECT_EQ(one, three);
   o.pipeline.seed = 2;  // Another seed draws other seeds.
-  EXPECT_NE(DumpJson(RunAuto(*rec, o).output), one);
+  EXPECT_NE(DumpJson(AutoRunToJson(RunAuto(*rec, o))), one);
 }
 
 TEST(Pipeline, ThresholdsTightenTheSaliencyTests) {
@@ -95,8 +96,9 @@ TEST(Pipeline, OutputNamesEveryDocumentedField) {
   AutoRunOptions o;
   o.progress = false;
   o.frames = {0};
-  const AutoRunResult r = RunAuto(*rec, o);
-  const Json& frame = r.output["frames"][0];
+  const AutoRun r = RunAuto(*rec, o);
+  const Json output = AutoRunToJson(r), timings = AutoRunTimingsToJson(r);
+  const Json& frame = output["frames"][0];
   for (const char* k : {"timestamp_s", "gravity", "gravity_source", "seeds", "patches"})
     EXPECT_TRUE(frame.contains(k)) << k;
   EXPECT_EQ(frame["gravity_source"], "ground_plane");
@@ -110,10 +112,12 @@ TEST(Pipeline, OutputNamesEveryDocumentedField) {
       EXPECT_TRUE(p.contains(k)) << k;
   }
   EXPECT_TRUE(seen_valid);
-  EXPECT_TRUE(r.output["options"].contains("validation"));
-  EXPECT_EQ(r.output["input"]["format"], "pclzf");
-  EXPECT_EQ(r.output["input"]["content_hash"].get<std::string>().rfind("sha256:", 0), 0u);
-  EXPECT_TRUE(r.timings["median_ms"].contains("stage4"));
+  EXPECT_TRUE(output["options"].contains("validation"));
+  EXPECT_EQ(output["input"]["format"], "pclzf");
+  EXPECT_EQ(output["input"]["content_hash"].get<std::string>().rfind("sha256:", 0), 0u);
+  EXPECT_EQ(r.input.format, "pclzf");
+  EXPECT_EQ(output["summary"]["valid"], r.summary.valid);
+  EXPECT_TRUE(timings["median_ms"].contains("stage4"));
 }
 
 // Each thread's first frame allocates the per-thread buffers; the timings flag it and leave it
@@ -124,10 +128,10 @@ TEST(Pipeline, TimingsReportEachThreadsFirstFrameApart) {
   AutoRunOptions o;
   o.threads = 1;
   o.progress = false;
-  AutoRunResult r;
+  AutoRun r;
   std::thread fresh([&] { r = RunAuto(*rec, o); });  // A thread ProcessFrame has not run on.
   fresh.join();
-  const Json& t = r.timings;
+  const Json t = AutoRunTimingsToJson(r);
   ASSERT_EQ(t["frames"].size(), rec->size());
   std::vector<double> steady;
   for (size_t i = 0; i < t["frames"].size(); ++i) {
@@ -146,8 +150,8 @@ TEST(Pipeline, TimingsReportEachThreadsFirstFrameApart) {
   o.frames = {0};
   std::thread single([&] { r = RunAuto(*rec, o); });
   single.join();
-  EXPECT_EQ(r.timings["median_over"], "all frames (each was its thread's first)");
-  EXPECT_EQ(r.timings["median_frames"], 1);
+  EXPECT_EQ(AutoRunTimingsToJson(r)["median_over"], "all frames (each was its thread's first)");
+  EXPECT_EQ(r.timings.median_frames, 1u);
 }
 
 }  // namespace

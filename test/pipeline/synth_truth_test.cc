@@ -24,6 +24,7 @@
 
 #include "test_util.h"
 #include "trailpatch/annotation/annotation.h"
+#include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/study/accuracy.h"
@@ -47,13 +48,15 @@ Measured Measure(const std::string& dir, const SynthTruth& truth, const std::str
   ao.pipeline = PipelineOptions::ForProfile(profile);
   ao.progress = false;
   for (size_t i = 0; i < rec->size(); i += 3) ao.frames.push_back(i);
-  const AutoRunResult a = RunAuto(*rec, ao);
+  const AutoRun a = RunAuto(*rec, ao);
   HumanRunOptions ho;
   ho.pipeline = ao.pipeline;
   const std::string ann_path = dir + "/annotations/footsteps.json";
-  const Json h = RunHuman(*rec, LoadAnnotationFile(ann_path), ann_path, ho);
+  const std::string h_path = test::ScratchDir("pipeline_synth_truth_" + profile) + "/h.json";
+  WriteHumanRun(RunHuman(*rec, LoadAnnotationFile(ann_path), ann_path, ho), h_path);
+  const Json h = ReadJsonFile(h_path);
   const AccuracyOptions opt;
-  Measured m{EvaluateAutoAccuracy(a.output, "auto", truth, opt),
+  Measured m{EvaluateAutoAccuracy(AutoRunToJson(a), "auto", truth, opt),
              EvaluateHumanAccuracy(h, "human", truth, rec->intrinsics(), opt)};
   std::printf("== profile %s\n%s\n%s\n", profile.c_str(), m.automatic.Markdown().c_str(),
               m.human.Markdown().c_str());

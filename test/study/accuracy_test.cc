@@ -9,6 +9,7 @@
 #include <set>
 
 #include "test_util.h"
+#include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/synth/render.h"
@@ -341,8 +342,8 @@ TEST(AccuracyPipeline, NoiseFreeFlatTerrainGivesNormalsWithinATenthOfADegree) {
   AutoRunOptions ao;
   ao.threads = 2;
   ao.progress = false;
-  const AutoRunResult run = RunAuto(*OpenRecording(dir), ao);
-  const AccuracyReport rec = EvaluateAutoAccuracy(run.output, "p.json", truth, o);
+  const AutoRun run = RunAuto(*OpenRecording(dir), ao);
+  const AccuracyReport rec = EvaluateAutoAccuracy(AutoRunToJson(run), "p.json", truth, o);
   const ClassAccuracy& r_all = rec.classes[kTerrainClasses];
   ASSERT_GE(r_all.n, 200u);
   std::printf("flat, recorded mm depth: n %zu, normal median %.4f p90 %.4f max %.4f deg, vertex median %.3f mm\n",

@@ -1,6 +1,5 @@
 #include "trailpatch/pipeline/auto_run.h"
 
-#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
@@ -10,21 +9,80 @@
 #include "trailpatch/util/progress.h"
 
 namespace trailpatch {
+namespace {
 
-AutoRunResult RunAuto(const Recording& rec, const AutoRunOptions& o) {
-  PipelineOptions options = o.pipeline;
-  if (o.thresholds) o.thresholds->ApplyTo(&options);
+// A frame as its worker left it: read and processed, or why it could not be read.
+struct Slot {
+  bool ok = false;
+  std::string error;
+  FrameResult result;
+};
+
+// Stage times of the steady-state frames (index 0) and of each thread's first frame (1).
+struct StageSamples {
+  std::vector<double> stage1[2], stage2_3[2], stage4[2], total[2];
+  void Add(const StageTimings& t) {
+    const int w = t.warmup ? 1 : 0;
+    stage1[w].push_back(t.stage1_ms);
+    stage2_3[w].push_back(t.stage2_3_ms);
+    stage4[w].push_back(t.stage4_ms);
+    total[w].push_back(t.total_ms);
+  }
+  StageTimings Medians(int w) const {
+    StageTimings m;
+    m.stage1_ms = Median(stage1[w]);
+    m.stage2_3_ms = Median(stage2_3[w]);
+    m.stage4_ms = Median(stage4[w]);
+    m.total_ms = Median(total[w]);
+    return m;
+  }
+};
+
+AutoRunTimings Timings(const StageSamples& s, int threads, double wall_s, size_t valid) {
+  AutoRunTimings t;
+  t.threads = ResolveThreads(threads);
+  t.wall_s = wall_s;
+  const int steady = s.total[0].empty() ? 1 : 0;
+  t.median_ms = s.Medians(steady);
+  t.median_frames = s.total[steady].size();
+  t.median_over = steady == 0 ? kMedianAfterWarmup : kMedianAllWarmup;
+  t.warmup_frames = s.total[1].size();
+  if (!s.total[1].empty()) t.warmup_median_ms = s.Medians(1);
+  t.valid_patches_per_s = wall_s > 0 ? valid / wall_s : 0.0;
+  return t;
+}
+
+// Every frame's patch verdicts added up; frames without gravity and bad frames counted.
+void Count(const FrameResult& r, AutoRunSummary* s) {
+  ++s->frames_processed;
+  s->patches_fitted += r.patches.size();
+  for (const auto& p : r.patches) {
+    switch (p.status) {
+      case AutoPatchStatus::kValid: ++s->valid; break;
+      case AutoPatchStatus::kRejectedCurvature: ++s->rejected_curvature; break;
+      case AutoPatchStatus::kRejectedResidual: ++s->rejected_residual; break;
+      case AutoPatchStatus::kRejectedCoverage: ++s->rejected_coverage; break;
+      case AutoPatchStatus::kFitFailed: ++s->fit_failed; break;
+    }
+  }
+}
+
+}  // namespace
+
+AutoRun RunAuto(const Recording& rec, const AutoRunOptions& o) {
+  AutoRun out;
+  out.version = o.version;
+  out.options = o.pipeline;
+  out.thresholds = o.thresholds;
+  if (o.thresholds) o.thresholds->ApplyTo(&out.options);
   std::string why;
-  if (!options.Check(&why)) throw Error("pipeline options: " + why);
+  if (!out.options.Check(&why)) throw Error("pipeline options: " + why);
   std::vector<size_t> frames = o.frames;
   if (frames.empty())
     for (size_t i = 0; i < rec.size(); ++i) frames.push_back(i);
+  out.input = {std::filesystem::absolute(rec.path()).lexically_normal().string(), rec.format(),
+               RecordingContentHash(rec), rec.size()};
 
-  struct Slot {
-    bool ok = false;
-    std::string error;
-    FrameResult result;
-  };
   std::vector<Slot> slots(frames.size());
   const auto start = std::chrono::steady_clock::now();
   {
@@ -35,91 +93,35 @@ AutoRunResult RunAuto(const Recording& rec, const AutoRunOptions& o) {
         slots[k].error = fr.error;
       } else {
         slots[k].ok = true;
-        slots[k].result = ProcessFrame(fr.frame, options);
+        slots[k].result = ProcessFrame(fr.frame, out.options);
       }
       if (o.progress) progress.Tick();
     });
   }
-  AutoRunResult out;
-  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  Json frames_json = Json::array(), bad = Json::array(), timing_frames = Json::array();
-  // Stage times of the steady-state frames [0] and of each thread's first frame [1].
-  std::vector<double> t1[2], t23[2], t4[2], tt[2];
-  size_t by_status[5] = {0, 0, 0, 0, 0};
+  AutoRunSummary& s = out.summary;
+  s.frames_requested = frames.size();
+  StageSamples samples;
   for (size_t k = 0; k < slots.size(); ++k) {
     if (!slots[k].ok) {
-      bad.push_back({{"frame", frames[k]}, {"error", slots[k].error}});
-      ++out.bad_frames;
+      out.bad_frames.push_back({frames[k], slots[k].error});
       continue;
     }
-    const FrameResult& r = slots[k].result;
-    frames_json.push_back(FrameResultToJson(r));
-    if (!r.processed) {
-      ++out.frames_skipped;
-      continue;
+    if (slots[k].result.processed) {
+      Count(slots[k].result, &s);
+      samples.Add(slots[k].result.timings);
+    } else {
+      ++s.frames_without_gravity;
     }
-    ++out.frames_processed;
-    for (const auto& p : r.patches) by_status[static_cast<int>(p.status)]++;
-    out.fitted += r.patches.size();
-    Json tj = TimingsToJson(r.timings);
-    tj["frame"] = r.frame;
-    timing_frames.push_back(tj);
-    const int w = r.timings.warmup ? 1 : 0;
-    t1[w].push_back(r.timings.stage1_ms);
-    t23[w].push_back(r.timings.stage2_3_ms);
-    t4[w].push_back(r.timings.stage4_ms);
-    tt[w].push_back(r.timings.total_ms);
+    out.frames.push_back(std::move(slots[k].result));
   }
-  out.valid = by_status[static_cast<int>(AutoPatchStatus::kValid)];
-  const size_t rejected = by_status[1] + by_status[2] + by_status[3];
-  const size_t validated = out.valid + rejected;
-  Json summary = {
-      {"frames_requested", frames.size()},
-      {"frames_processed", out.frames_processed},
-      {"frames_without_gravity", out.frames_skipped},
-      {"bad_frames", out.bad_frames},
-      {"patches_fitted", out.fitted},
-      {"valid", out.valid},
-      {"rejected_curvature", by_status[1]},
-      {"rejected_residual", by_status[2]},
-      {"rejected_coverage", by_status[3]},
-      {"fit_failed", by_status[4]},
-      // The paper's "dropped" rate: patches removed by the validation checks over all fitted.
-      {"dropped_fraction", validated ? static_cast<double>(rejected) / validated : 0.0}};
-  namespace fs = std::filesystem;
-  out.output = {{"tool", "trailpatch auto"},
-                {"version", o.version},
-                {"input",
-                 {{"recording", fs::absolute(rec.path()).lexically_normal().string()},
-                  {"format", rec.format()},
-                  {"content_hash", RecordingContentHash(rec)},
-                  {"frames_in_recording", rec.size()}}},
-                {"options", options.ToJson()},
-                {"thresholds", o.thresholds ? o.thresholds->ToJson() : Json(nullptr)},
-                {"summary", summary},
-                {"bad_frames", bad},
-                {"frames", frames_json}};
-  const double total_s = out.wall_s;
-  auto medians = [&](int w) {
-    return Json{{"stage1", Median(t1[w])},
-                {"stage2_3", Median(t23[w])},
-                {"stage4", Median(t4[w])},
-                {"total", Median(tt[w])}};
-  };
-  // The medians are of the steady state: each thread's first frame is reported apart (on a VM
-  // its page faults alone can cost tens of ms), unless there is nothing else.
-  const int steady = tt[0].empty() ? 1 : 0;
-  out.timings = {{"tool", "trailpatch auto"},
-                 {"threads", ResolveThreads(o.threads)},
-                 {"wall_s", total_s},
-                 {"median_ms", medians(steady)},
-                 {"median_frames", tt[steady].size()},
-                 {"median_over", steady == 0 ? kMedianAfterWarmup : kMedianAllWarmup},
-                 {"warmup_frames", tt[1].size()},
-                 {"warmup_median_ms", tt[1].empty() ? Json(nullptr) : medians(1)},
-                 {"valid_patches_per_s", total_s > 0 ? out.valid / total_s : 0.0},
-                 {"frames", timing_frames}};
+  s.bad_frames = out.bad_frames.size();
+  const size_t rejected = s.rejected_curvature + s.rejected_residual + s.rejected_coverage;
+  const size_t validated = s.valid + rejected;
+  s.dropped_fraction = validated ? static_cast<double>(rejected) / validated : 0.0;
+  out.timings = Timings(samples, o.threads, wall_s, s.valid);
   return out;
 }
 

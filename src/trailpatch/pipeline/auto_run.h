@@ -1,5 +1,7 @@
 // `trailpatch auto` as a library call: the pipeline over chosen frames of a recording, frames in
-// parallel, results in frame order (byte-identical JSON for a seed whatever the thread count).
+// parallel, results in frame order (byte-identical output for a seed whatever the thread count).
+// RunAuto returns data (the way Ceres returns Solver::Summary); io/pipeline_json.h turns it into
+// P.json and P.timings.json.
 #pragma once
 
 #include <optional>
@@ -9,7 +11,6 @@
 #include "trailpatch/pipeline/options.h"
 #include "trailpatch/pipeline/pipeline.h"
 #include "trailpatch/sensor/recording.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -22,19 +23,59 @@ struct AutoRunOptions {
   std::string version = "unknown";       // Program version recorded in the output.
 };
 
-// timings["median_over"]: the medians leave out each thread's first frame (its buffers were
+// timings.median_over: the medians leave out each thread's first frame (its buffers were
 // allocated during it), unless every frame was one.
 inline constexpr const char* kMedianAfterWarmup = "frames after each thread's first";
 inline constexpr const char* kMedianAllWarmup = "all frames (each was its thread's first)";
 
-struct AutoRunResult {
-  Json output;   // Deterministic: input identity, resolved options, frames, summary.
-  Json timings;  // Wall-clock per frame and stage, medians, patches per second.
-  size_t frames_processed = 0, frames_skipped = 0, bad_frames = 0;
-  size_t fitted = 0, valid = 0;
-  double wall_s = 0;
+// What was run on: the recording's identity as P.json's "input" records it.
+struct AutoRunInput {
+  std::string recording;     // Absolute, normalised path.
+  std::string format;
+  std::string content_hash;  // RecordingContentHash.
+  size_t frames_in_recording = 0;
 };
 
-AutoRunResult RunAuto(const Recording& recording, const AutoRunOptions& options);
+// Counts over the whole run (P.json's "summary").
+struct AutoRunSummary {
+  size_t frames_requested = 0, frames_processed = 0;
+  size_t frames_without_gravity = 0, bad_frames = 0;
+  size_t patches_fitted = 0, valid = 0;
+  size_t rejected_curvature = 0, rejected_residual = 0, rejected_coverage = 0, fit_failed = 0;
+  // The paper's "dropped" rate: patches removed by the validation checks over all validated.
+  double dropped_fraction = 0;
+};
+
+struct BadFrame {
+  size_t frame = 0;
+  std::string error;  // Why it could not be read.
+};
+
+// Wall clock, not part of the deterministic output (P.timings.json).
+struct AutoRunTimings {
+  int threads = 0;  // Resolved.
+  double wall_s = 0;
+  // Medians of the steady-state frames (each thread's first frame is reported apart: on a VM its
+  // page faults alone can cost tens of ms), unless there is nothing else (median_over says which).
+  StageTimings median_ms;
+  size_t median_frames = 0;
+  const char* median_over = kMedianAfterWarmup;
+  size_t warmup_frames = 0;
+  std::optional<StageTimings> warmup_median_ms;  // Of each thread's first frame; none when none.
+  double valid_patches_per_s = 0;
+};
+
+struct AutoRun {
+  std::string version;  // Program version.
+  AutoRunInput input;
+  PipelineOptions options;                // Resolved (thresholds applied).
+  std::optional<Thresholds> thresholds;   // As given.
+  AutoRunSummary summary;
+  std::vector<BadFrame> bad_frames;
+  std::vector<FrameResult> frames;        // Frame order, bad frames left out; timings inside.
+  AutoRunTimings timings;
+};
+
+AutoRun RunAuto(const Recording& recording, const AutoRunOptions& options);
 
 }  // namespace trailpatch

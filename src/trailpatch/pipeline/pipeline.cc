@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "trailpatch/patch/serialize.h"
 #include "trailpatch/saliency/neighbourhood.h"
 #include "trailpatch/saliency/preprocess.h"
 #include "trailpatch/util/error.h"
@@ -22,9 +21,6 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double c = std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0);
   return std::acos(c) * 180.0 / M_PI;
 }
-
-Json Vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
-Json Vec(const Eigen::Vector2d& v) { return Json::array({v.x(), v.y()}); }
 
 // Stream ids: distinct per (frame, purpose, index) so no two random draws share a sequence.
 uint64_t Stream(size_t frame, uint64_t purpose, size_t index) {
@@ -149,72 +145,6 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   r.timings.warmup = !warm;
   warm = true;
   return r;
-}
-
-void AddPatchFitFields(const PatchFit& fit, Json* j) {
-  if (AutoStatusFromFit(fit.status) == AutoPatchStatus::kFitFailed) return;
-  const Patch& patch = fit.patch;
-  (*j)["kmin"] = patch.kmin();
-  (*j)["kmax"] = patch.kmax();
-  (*j)["k"] = Vec(patch.k);
-  (*j)["r"] = Vec(patch.r);
-  (*j)["center"] = Vec(patch.c);
-  (*j)["normal"] = Vec(patch.Normal());
-  (*j)["d"] = Vec(patch.d);
-  (*j)["surface"] = SurfaceTypeName(patch.surface);
-  (*j)["boundary"] = BoundaryTypeName(patch.boundary);
-  (*j)["residual_rms_m"] = fit.residual_rms_m;
-  (*j)["coverage"] = fit.coverage;
-}
-
-Json AutoPatchToJson(const AutoPatch& p) {
-  Json j = {{"frame", p.frame},
-            {"pixel", {p.pixel.x(), p.pixel.y()}},
-            {"status", ToString(p.status)},
-            {"fit_status", FitStatusName(p.fit.status)},
-            {"don_deg", p.don_deg},
-            {"dong_deg", p.dong_deg},
-            {"neighbourhood_points", p.neighbourhood_points},
-            {"iterations", p.fit.iterations}};
-  if (p.status != AutoPatchStatus::kFitFailed) j["patch_dong_deg"] = p.patch_dong_deg;
-  AddPatchFitFields(p.fit, &j);
-  return j;
-}
-
-Json TimingsToJson(const StageTimings& t) {
-  return Json{{"stage1", t.stage1_ms}, {"stage2_3", t.stage2_3_ms}, {"stage4", t.stage4_ms},
-              {"total", t.total_ms}, {"warmup", t.warmup}};
-}
-
-Json FrameResultToJson(const FrameResult& r) {
-  Json j = {{"frame", r.frame},
-            {"timestamp_s", r.timestamp_s},
-            {"processed", r.processed},
-            {"gravity_source", ToString(r.gravity_source)}};
-  if (!r.processed) {
-    j["skip_reason"] = r.skip_reason;
-    return j;
-  }
-  j["gravity"] = Vec(r.gravity_in_cam);
-  j["fixation_point"] = Vec(r.fixation_point);
-  j["seeds"] = {{"valid_points_D", r.counts.valid_points},
-                {"in_roi", r.counts.roi_seeds},
-                {"removed_no_normal", r.counts.no_normal},
-                {"removed_don", r.counts.removed_don},
-                {"removed_dong", r.counts.removed_dong},
-                {"salient", r.counts.kept},
-                {"removed_subsample", r.subsampled_out},
-                {"removed_no_neighbourhood", r.no_neighbourhood},
-                {"fitted", r.patches.size()},
-                {"valid", r.CountStatus(AutoPatchStatus::kValid)},
-                {"rejected_curvature", r.CountStatus(AutoPatchStatus::kRejectedCurvature)},
-                {"rejected_residual", r.CountStatus(AutoPatchStatus::kRejectedResidual)},
-                {"rejected_coverage", r.CountStatus(AutoPatchStatus::kRejectedCoverage)},
-                {"fit_failed", r.CountStatus(AutoPatchStatus::kFitFailed)}};
-  Json patches = Json::array();
-  for (const auto& p : r.patches) patches.push_back(AutoPatchToJson(p));
-  j["patches"] = std::move(patches);
-  return j;
 }
 
 }  // namespace trailpatch

@@ -67,14 +67,4 @@ struct FrameResult {
 // Throws Error for bad options. A frame without gravity comes back with processed = false.
 FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options);
 
-// The fitted patch's fields as `auto` and `human` write them: kmin, kmax, k, r, center, normal,
-// d, surface, boundary, residual_rms_m, coverage (nothing when the fit produced no patch).
-void AddPatchFitFields(const PatchFit& fit, Json* j);
-// The patch as `auto` writes it (the documented per-patch keys).
-Json AutoPatchToJson(const AutoPatch& p);
-// One frame: everything but the timings (those go to TimingsToJson, so the rest stays
-// byte-identical for a seed).
-Json FrameResultToJson(const FrameResult& r);
-Json TimingsToJson(const StageTimings& t);
-
 }  // namespace trailpatch

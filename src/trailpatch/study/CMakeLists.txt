@@ -3,4 +3,4 @@
 trailpatch_add_library(trailpatch_study
   SRCS measures.cc table1.cc human.cc report.cc experiment.cc check.cc accuracy.cc
   PUBLIC_DEPS trailpatch_stats trailpatch_util trailpatch_pipeline trailpatch_annotation
-    trailpatch_report trailpatch_synth)
+    trailpatch_report trailpatch_synth trailpatch_io)

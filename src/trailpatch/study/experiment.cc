@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "trailpatch/annotation/annotation.h"
+#include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/study/human.h"
@@ -61,15 +62,17 @@ std::string SynthEntry(const JsonReader& s, const std::string& dir, int threads,
   return dir;
 }
 
-}  // namespace
+// The config resolved: what every stage of the experiment runs with.
+struct Config {
+  std::string dir;  // The config file's folder (its paths are relative to it).
+  PipelineOptions pipeline;
+  int threads = 0;
+  ReportOptions report;
+  std::vector<Entry> entries;
+};
 
-Json RunExperiment(const std::string& config_path, const std::string& out_dir,
-                   const ExperimentOptions& eo) {
-  const auto t_start = std::chrono::steady_clock::now();
-  const Json cj = ReadJsonFile(config_path);
-  const JsonReader c(cj, config_path);
-  c.RejectUnknownKeys({"name", "recordings", "pipeline", "thresholds", "seed", "threads", "scene"});
-  const std::string config_dir = fs::absolute(config_path).parent_path().string();
+// The config's top-level options (everything but the recordings).
+void ReadOptions(const JsonReader& c, const ExperimentOptions& eo, Config* config) {
   if (!eo.profile.empty() && !PipelineOptions::IsProfile(eo.profile))
     ThrowError("", 0, "--profile", "expected accurate or paper, got '" + eo.profile + "'");
   PipelineOptions pipeline = PipelineOptions::ForProfile(eo.profile.empty() ? "accurate" : eo.profile);
@@ -81,8 +84,10 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
                         eo.profile + "'");
     pipeline.UpdateFromJson(p);
   }
+  config->pipeline = pipeline;
   const uint64_t seed = c.Has("seed") ? static_cast<uint64_t>(c["seed"].Integer()) : 1;
   int threads = eo.threads >= 0 ? eo.threads : static_cast<int>(c.Has("threads") ? c["threads"].Integer() : 0);
+  config->threads = threads;
   ReportOptions ro;
   ro.seed = seed;
   ro.version = eo.version;
@@ -93,9 +98,12 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
     else if (s == "off") ro.scene = SceneMode::kOff;
     else c["scene"].Fail("expected auto, on or off");
   }
+  config->report = ro;
+}
 
-  MakeDirectories(out_dir + "/human");
-  MakeDirectories(out_dir + "/auto");
+// The recordings: given ones resolved, synthetic ones generated (or reused) under DIR/data.
+std::vector<Entry> ReadEntries(const JsonReader& c, const std::string& config_dir,
+                               const std::string& out_dir, int threads, bool progress) {
   std::vector<Entry> entries;
   const JsonReader recs = c["recordings"];
   if (recs.Size() == 0) recs.Fail("expected at least one recording");
@@ -109,7 +117,7 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
       if (other.name == e.name) r["name"].Fail("duplicate name '" + e.name + "'");
     if (r.Has("synth")) {
       if (r.Has("recording")) r["recording"].Fail("give either synth or recording, not both");
-      e.recording = SynthEntry(r["synth"], out_dir + "/data/" + e.name, threads, eo.progress);
+      e.recording = SynthEntry(r["synth"], out_dir + "/data/" + e.name, threads, progress);
       e.annotations = r.Has("annotations") ? Resolve(config_dir, r["annotations"].String())
                                            : e.recording + "/annotations/footsteps.json";
     } else {
@@ -118,28 +126,104 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
     }
     entries.push_back(e);
   }
-  const double t_data = Since(t_start);
+  return entries;
+}
 
-  // Human patches at every footstep.
-  const auto t_human = std::chrono::steady_clock::now();
+// Human patches at every footstep of every recording: DIR/human/NAME.json.
+std::vector<ReportInput> RunHumans(const Config& config, const std::string& out_dir,
+                                   const std::string& version) {
   std::vector<ReportInput> humans;
-  MeasureSamples man;
-  Json sources = Json::array();
-  for (const Entry& e : entries) {
+  for (const Entry& e : config.entries) {
     const auto rec = OpenRecording(e.recording);
     const AnnotationFile ann = LoadAnnotationFile(e.annotations);
     HumanRunOptions ho;
-    ho.pipeline = pipeline;
-    ho.threads = threads;
-    ho.version = eo.version;
+    ho.pipeline = config.pipeline;
+    ho.threads = config.threads;
+    ho.version = version;
     const std::string path = out_dir + "/human/" + e.name + ".json";
-    ReportInput in{RunHuman(*rec, ann, e.annotations, ho), path};
-    WriteJsonFile(path, in.json);
-    man.Append(HumanSamples(in.json, path));
-    sources.push_back({{"file", path}, {"content_hash", FileContentHash(path)}});
-    humans.push_back(std::move(in));
+    WriteHumanRun(RunHuman(*rec, ann, e.annotations, ho), path);
+    humans.push_back({ReadJsonFile(path), path});
   }
-  const double human_s = Since(t_human);
+  return humans;
+}
+
+// Auto on the frames the footsteps are on: DIR/auto/NAME.json (+ .timings.json).
+std::vector<ReportInput> RunAutos(const Config& config, const Thresholds& thresholds,
+                                  const std::string& out_dir, const ExperimentOptions& eo,
+                                  ExperimentResult* result) {
+  std::vector<ReportInput> autos;
+  for (const Entry& e : config.entries) {
+    const auto rec = OpenRecording(e.recording);
+    const AnnotationFile ann = LoadAnnotationFile(e.annotations);
+    AutoRunOptions ao;
+    ao.pipeline = config.pipeline;
+    ao.thresholds = thresholds;
+    for (const Footstep& s : ann.footsteps) ao.frames.push_back(static_cast<size_t>(s.frame));
+    std::sort(ao.frames.begin(), ao.frames.end());
+    ao.frames.erase(std::unique(ao.frames.begin(), ao.frames.end()), ao.frames.end());
+    ao.threads = config.threads;
+    ao.progress = eo.progress;
+    ao.version = eo.version;
+    const AutoRun r = RunAuto(*rec, ao);
+    const std::string path = out_dir + "/auto/" + e.name + ".json";
+    WriteAutoRun(r, path);
+    result->auto_frames += r.summary.frames_processed;
+    result->auto_valid_patches += r.summary.valid;
+    autos.push_back({ReadJsonFile(path), path});
+  }
+  return autos;
+}
+
+// experiment.json: what was run, on what, with which thresholds; no wall times (it stays
+// reproducible).
+void WriteSummary(const std::string& config_path, const Config& config, const ExperimentResult& r,
+                  const std::string& out_dir, const std::string& version) {
+  Json recordings = Json::array();
+  for (const Entry& e : config.entries)
+    recordings.push_back({{"name", e.name}, {"recording", e.recording}, {"annotations", e.annotations}});
+  Json summary = {{"tool", "trailpatch experiment"},
+                  {"version", version},
+                  {"config", fs::absolute(config_path).lexically_normal().string()},
+                  {"config_hash", FileContentHash(config_path)},
+                  {"recordings", recordings},
+                  {"thresholds_used", r.thresholds_used.ToJson()},
+                  {"thresholds_from", r.thresholds_from},
+                  {"human_patches", r.human_patches},
+                  {"auto_frames", r.auto_frames},
+                  {"auto_valid_patches", r.auto_valid_patches},
+                  {"report", r.report}};
+  WriteJsonFile(out_dir + "/experiment.json", summary);
+}
+
+}  // namespace
+
+ExperimentResult RunExperiment(const std::string& config_path, const std::string& out_dir,
+                               const ExperimentOptions& eo) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const Json cj = ReadJsonFile(config_path);
+  const JsonReader c(cj, config_path);
+  c.RejectUnknownKeys({"name", "recordings", "pipeline", "thresholds", "seed", "threads", "scene"});
+  Config config;
+  config.dir = fs::absolute(config_path).parent_path().string();
+  ReadOptions(c, eo, &config);
+
+  MakeDirectories(out_dir + "/human");
+  MakeDirectories(out_dir + "/auto");
+  config.entries = ReadEntries(c, config.dir, out_dir, config.threads, eo.progress);
+  ExperimentResult result;
+  result.wall_s.data = Since(t_start);
+
+  // Human patches at every footstep.
+  const auto t_human = std::chrono::steady_clock::now();
+  const std::vector<ReportInput> humans = RunHumans(config, out_dir, eo.version);
+  MeasureSamples man;
+  Json sources = Json::array();
+  for (const ReportInput& h : humans) {
+    man.Append(HumanSamples(h.json, h.path));
+    sources.push_back({{"file", h.path}, {"content_hash", FileContentHash(h.path)}});
+  }
+  result.human_patches = man[Measure::kKmin].size();
+  result.wall_s.human = Since(t_human);
 
   // Thresholds: derived from the human patches, or the config's proposal (issue 7).
   Json thresholds_json = BuildThresholdsJson(man, {{"human", sources}, {"config", config_path}});
@@ -147,59 +231,24 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
   Thresholds thresholds = Thresholds::FromJsonFile(out_dir + "/thresholds.json");
   std::string thresholds_from = out_dir + "/thresholds.json";
   if (c.Has("thresholds")) {
-    thresholds_from = Resolve(config_dir, c["thresholds"].String());
+    thresholds_from = Resolve(config.dir, c["thresholds"].String());
     thresholds = Thresholds::FromJsonFile(thresholds_from);
   }
+  result.thresholds_used = thresholds;
+  result.thresholds_from = thresholds_from;
 
   // Auto on the same frames.
   const auto t_auto = std::chrono::steady_clock::now();
-  std::vector<ReportInput> autos;
-  size_t frames = 0, valid = 0;
-  for (const Entry& e : entries) {
-    const auto rec = OpenRecording(e.recording);
-    const AnnotationFile ann = LoadAnnotationFile(e.annotations);
-    AutoRunOptions ao;
-    ao.pipeline = pipeline;
-    ao.thresholds = thresholds;
-    for (const Footstep& s : ann.footsteps) ao.frames.push_back(static_cast<size_t>(s.frame));
-    std::sort(ao.frames.begin(), ao.frames.end());
-    ao.frames.erase(std::unique(ao.frames.begin(), ao.frames.end()), ao.frames.end());
-    ao.threads = threads;
-    ao.progress = eo.progress;
-    ao.version = eo.version;
-    const AutoRunResult r = RunAuto(*rec, ao);
-    const std::string path = out_dir + "/auto/" + e.name + ".json";
-    WriteJsonFile(path, r.output);
-    WriteJsonFile(out_dir + "/auto/" + e.name + ".timings.json", r.timings);
-    frames += r.frames_processed;
-    valid += r.valid;
-    autos.push_back({r.output, path});
-  }
-  const double auto_s = Since(t_auto);
+  const std::vector<ReportInput> autos = RunAutos(config, thresholds, out_dir, eo, &result);
+  result.wall_s.automatic = Since(t_auto);
 
   const auto t_report = std::chrono::steady_clock::now();
-  const Json report = WriteReport(humans, autos, out_dir + "/report", ro);
-  const double report_s = Since(t_report);
-
-  Json recordings = Json::array();
-  for (const Entry& e : entries)
-    recordings.push_back({{"name", e.name}, {"recording", e.recording}, {"annotations", e.annotations}});
-  Json summary = {{"tool", "trailpatch experiment"},
-                  {"version", eo.version},
-                  {"config", fs::absolute(config_path).lexically_normal().string()},
-                  {"config_hash", FileContentHash(config_path)},
-                  {"recordings", recordings},
-                  {"thresholds_used", thresholds.ToJson()},
-                  {"thresholds_from", thresholds_from},
-                  {"human_patches", man[Measure::kKmin].size()},
-                  {"auto_frames", frames},
-                  {"auto_valid_patches", valid},
-                  {"report", out_dir + "/report/index.html"}};
-  WriteJsonFile(out_dir + "/experiment.json", summary);
-  // Wall times are not part of experiment.json (it stays reproducible); they are returned.
-  summary["wall_s"] = {{"data", t_data}, {"human", human_s}, {"auto", auto_s}, {"report", report_s},
-                       {"total", Since(t_start)}};
-  return summary;
+  result.report_result = WriteReport(humans, autos, out_dir + "/report", config.report);
+  result.wall_s.report = Since(t_report);
+  result.report = out_dir + "/report/index.html";
+  WriteSummary(config_path, config, result, out_dir, eo.version);
+  result.wall_s.total = Since(t_start);
+  return result;
 }
 
 }  // namespace trailpatch

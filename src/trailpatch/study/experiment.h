@@ -17,7 +17,8 @@
 
 #include <string>
 
-#include "trailpatch/util/json_io.h"
+#include "trailpatch/pipeline/options.h"
+#include "trailpatch/study/report.h"
 
 namespace trailpatch {
 
@@ -30,8 +31,23 @@ struct ExperimentOptions {
   bool progress = true;
 };
 
-// Returns experiment.json's content (paths, counts, wall times).
-Json RunExperiment(const std::string& config_path, const std::string& out_dir,
+// What an experiment did: experiment.json's counts and paths, the report's result and the wall
+// times (which experiment.json leaves out so that it stays reproducible).
+struct ExperimentResult {
+  size_t human_patches = 0;       // Human patches with a fitted patch, over every recording.
+  size_t auto_frames = 0;         // Frames auto processed.
+  size_t auto_valid_patches = 0;
+  Thresholds thresholds_used;
+  std::string thresholds_from;    // The file they came from.
+  std::string report;             // DIR/report/index.html.
+  ReportResult report_result;
+  struct WallTimes {
+    double data = 0, human = 0, automatic = 0, report = 0, total = 0;  // [s]
+  } wall_s;
+};
+
+// Writes DIR (above) and experiment.json.
+ExperimentResult RunExperiment(const std::string& config_path, const std::string& out_dir,
                    const ExperimentOptions& options);
 
 }  // namespace trailpatch

@@ -3,7 +3,9 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 
+#include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/pipeline.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
@@ -25,8 +27,107 @@ FootstepPatchOptions FootstepOptionsFrom(const PipelineOptions& p) {
   return o;
 }
 
-Json RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string& ann_path,
-              const HumanRunOptions& options) {
+namespace {
+
+// The footsteps on one frame: each fitted into patches[i], or why not into failure[i].
+void FitFrameFootsteps(const Recording& rec, const AnnotationFile& ann, long long frame,
+                       const std::vector<size_t>& steps, const FootstepPatchOptions& fo,
+                       std::vector<std::optional<HumanPatch>>* patches,
+                       std::vector<std::string>* failure) {
+  if (frame < 0 || static_cast<size_t>(frame) >= rec.size()) {
+    for (size_t i : steps) (*failure)[i] = "frame " + std::to_string(frame) + " is not in the recording";
+    return;
+  }
+  const FrameReadResult fr = rec.TryRead(static_cast<size_t>(frame));
+  if (!fr.ok) {
+    for (size_t i : steps) (*failure)[i] = "frame cannot be read: " + fr.error;
+    return;
+  }
+  if (!fr.frame.has_gravity()) {
+    for (size_t i : steps) (*failure)[i] = "frame has no gravity: " + fr.frame.gravity_note;
+    return;
+  }
+  // PrepareFrame's work into per-thread buffers reused frame after frame (as pipeline.cc's
+  // ProcessFrame does): fresh multi-megabyte images cost more in page faults and zeroing than
+  // the fits. Every field is rebuilt for each frame, so results do not depend on what ran before.
+  thread_local PreparedFrame prepared;
+  PrepareFrame(fr.frame, fo, &prepared);
+  for (size_t i : steps) {
+    const Footstep& s = ann.footsteps[i];
+    FootstepPatch fp = FitFootstepPatch(prepared, s.pixel, static_cast<uint64_t>(s.id), fo);
+    const AutoPatchStatus status = AutoStatusFromFit(fp.fit.status);
+    if (status == AutoPatchStatus::kFitFailed || !fp.has_dong) {
+      (*failure)[i] = std::string(FitStatusName(fp.fit.status)) + (fp.note.empty() ? "" : ": " + fp.note);
+      continue;
+    }
+    (*patches)[i] = HumanPatch{s, status, std::move(fp)};
+  }
+}
+
+void Count(const HumanPatch& p, HumanRunSummary* s) {
+  ++s->fitted;
+  switch (p.status) {
+    case AutoPatchStatus::kValid: ++s->valid; break;
+    case AutoPatchStatus::kRejectedCurvature: ++s->rejected_curvature; break;
+    case AutoPatchStatus::kRejectedResidual: ++s->rejected_residual; break;
+    case AutoPatchStatus::kRejectedCoverage: ++s->rejected_coverage; break;
+    case AutoPatchStatus::kFitFailed: break;  // Listed as failed instead.
+  }
+  s->without_don += !p.patch.has_don;
+}
+
+Json HumanPatchToJson(const HumanPatch& p) {
+  const Footstep& s = p.footstep;
+  const FootstepPatch& fp = p.patch;
+  Json j = {{"footstep_id", s.id},
+            {"frame", s.frame},
+            {"pixel", {s.pixel.x(), s.pixel.y()}},
+            {"subject", s.subject},
+            {"trail", s.trail},
+            {"pass", s.pass},
+            {"foot", FootName(s.foot)},
+            {"status", ToString(p.status)},
+            {"fit_status", FitStatusName(fp.fit.status)},
+            {"dong_deg", fp.dong_deg},
+            {"neighbourhood_points", fp.neighbourhood_points},
+            {"iterations", fp.fit.iterations}};
+  if (fp.has_don) j["don_deg"] = fp.don_deg;
+  AddPatchFitFields(fp.fit, &j);
+  return j;
+}
+
+Json HumanRunToJson(const HumanRun& run) {
+  Json patches = Json::array(), failed = Json::array();
+  for (const HumanPatch& p : run.patches) patches.push_back(HumanPatchToJson(p));
+  for (const HumanFailure& f : run.failed)
+    failed.push_back({{"footstep_id", f.footstep_id}, {"frame", f.frame}, {"reason", f.reason}});
+  const HumanRunSummary& s = run.summary;
+  return Json{{"tool", "trailpatch human"},
+              {"version", run.version},
+              {"input",
+               {{"recording", run.input.recording},
+                {"format", run.input.format},
+                {"content_hash", run.input.content_hash},
+                {"annotations", run.input.annotations},
+                {"annotations_hash", run.input.annotations_hash}}},
+              {"options", run.options.ToJson()},
+              {"summary",
+               {{"footsteps", s.footsteps},
+                {"fitted", s.fitted},
+                {"valid", s.valid},
+                {"rejected_curvature", s.rejected_curvature},
+                {"rejected_residual", s.rejected_residual},
+                {"rejected_coverage", s.rejected_coverage},
+                {"without_don", s.without_don},
+                {"failed", s.failed}}},
+              {"patches", patches},
+              {"failed", failed}};
+}
+
+}  // namespace
+
+HumanRun RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string& ann_path,
+                  const HumanRunOptions& options) {
   const FootstepPatchOptions fo = FootstepOptionsFrom(options.pipeline);
   std::string why;
   if (!fo.Check(&why)) throw Error("human patch options: " + why);
@@ -35,89 +136,34 @@ Json RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string
   for (size_t i = 0; i < ann.footsteps.size(); ++i) by_frame[ann.footsteps[i].frame].push_back(i);
   std::vector<long long> frames;
   for (const auto& [f, _] : by_frame) frames.push_back(f);
-  std::vector<Json> patch_json(ann.footsteps.size());
+  std::vector<std::optional<HumanPatch>> patches(ann.footsteps.size());
   std::vector<std::string> failure(ann.footsteps.size());
   ParallelFor(frames.size(), options.threads, [&](size_t k) {
-    const long long frame = frames[k];
-    const std::vector<size_t>& steps = by_frame.at(frame);
-    if (frame < 0 || static_cast<size_t>(frame) >= rec.size()) {
-      for (size_t i : steps) failure[i] = "frame " + std::to_string(frame) + " is not in the recording";
-      return;
-    }
-    const FrameReadResult fr = rec.TryRead(static_cast<size_t>(frame));
-    if (!fr.ok) {
-      for (size_t i : steps) failure[i] = "frame cannot be read: " + fr.error;
-      return;
-    }
-    if (!fr.frame.has_gravity()) {
-      for (size_t i : steps) failure[i] = "frame has no gravity: " + fr.frame.gravity_note;
-      return;
-    }
-    // PrepareFrame's work into per-thread buffers reused frame after frame (as pipeline.cc's
-    // ProcessFrame does): fresh multi-megabyte images cost more in page faults and zeroing than
-    // the fits. Every field is rebuilt for each frame, so results do not depend on what ran before.
-    thread_local PreparedFrame prepared;
-    PrepareFrame(fr.frame, fo, &prepared);
-    for (size_t i : steps) {
-      const Footstep& s = ann.footsteps[i];
-      const FootstepPatch fp = FitFootstepPatch(prepared, s.pixel, static_cast<uint64_t>(s.id), fo);
-      const AutoPatchStatus status = AutoStatusFromFit(fp.fit.status);
-      if (status == AutoPatchStatus::kFitFailed || !fp.has_dong) {
-        failure[i] = std::string(FitStatusName(fp.fit.status)) + (fp.note.empty() ? "" : ": " + fp.note);
-        continue;
-      }
-      Json j = {{"footstep_id", s.id},
-                {"frame", s.frame},
-                {"pixel", {s.pixel.x(), s.pixel.y()}},
-                {"subject", s.subject},
-                {"trail", s.trail},
-                {"pass", s.pass},
-                {"foot", FootName(s.foot)},
-                {"status", ToString(status)},
-                {"fit_status", FitStatusName(fp.fit.status)},
-                {"dong_deg", fp.dong_deg},
-                {"neighbourhood_points", fp.neighbourhood_points},
-                {"iterations", fp.fit.iterations}};
-      if (fp.has_don) j["don_deg"] = fp.don_deg;
-      AddPatchFitFields(fp.fit, &j);
-      patch_json[i] = std::move(j);
-    }
+    FitFrameFootsteps(rec, ann, frames[k], by_frame.at(frames[k]), fo, &patches, &failure);
   });
-  Json patches = Json::array(), failed = Json::array();
-  size_t by_status[5] = {0, 0, 0, 0, 0}, without_don = 0;
+  namespace fs = std::filesystem;
+  HumanRun run;
+  run.version = options.version;
+  run.input = {fs::absolute(rec.path()).lexically_normal().string(), rec.format(),
+               RecordingContentHash(rec), fs::absolute(ann_path).lexically_normal().string(),
+               FileContentHash(ann_path)};
+  run.options = options.pipeline;
+  run.summary.footsteps = ann.footsteps.size();
   for (size_t i = 0; i < ann.footsteps.size(); ++i) {
     const Footstep& s = ann.footsteps[i];
     if (!failure[i].empty()) {
-      failed.push_back({{"footstep_id", s.id}, {"frame", s.frame}, {"reason", failure[i]}});
+      run.failed.push_back({s.id, s.frame, failure[i]});
       continue;
     }
-    const std::string st = patch_json[i]["status"];
-    for (int k = 0; k < 5; ++k)
-      if (st == ToString(static_cast<AutoPatchStatus>(k))) by_status[k]++;
-    without_don += !patch_json[i].contains("don_deg");
-    patches.push_back(std::move(patch_json[i]));
+    Count(*patches[i], &run.summary);
+    run.patches.push_back(std::move(*patches[i]));
   }
-  namespace fs = std::filesystem;
-  return Json{{"tool", "trailpatch human"},
-              {"version", options.version},
-              {"input",
-               {{"recording", fs::absolute(rec.path()).lexically_normal().string()},
-                {"format", rec.format()},
-                {"content_hash", RecordingContentHash(rec)},
-                {"annotations", fs::absolute(ann_path).lexically_normal().string()},
-                {"annotations_hash", FileContentHash(ann_path)}}},
-              {"options", options.pipeline.ToJson()},
-              {"summary",
-               {{"footsteps", ann.footsteps.size()},
-                {"fitted", patches.size()},
-                {"valid", by_status[0]},
-                {"rejected_curvature", by_status[1]},
-                {"rejected_residual", by_status[2]},
-                {"rejected_coverage", by_status[3]},
-                {"without_don", without_don},
-                {"failed", failed.size()}}},
-              {"patches", patches},
-              {"failed", failed}};
+  run.summary.failed = run.failed.size();
+  return run;
+}
+
+void WriteHumanRun(const HumanRun& run, const std::string& path) {
+  WriteJsonFile(path, HumanRunToJson(run));
 }
 
 }  // namespace trailpatch

@@ -5,12 +5,13 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "trailpatch/annotation/annotation.h"
 #include "trailpatch/annotation/footstep_patch.h"
 #include "trailpatch/pipeline/options.h"
+#include "trailpatch/pipeline/pipeline.h"
 #include "trailpatch/sensor/recording.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -24,11 +25,51 @@ struct HumanRunOptions {
   std::string version = "unknown";
 };
 
+// One annotated footstep whose fit produced a patch (valid or rejected by steps 13-15).
+struct HumanPatch {
+  Footstep footstep;
+  AutoPatchStatus status = AutoPatchStatus::kFitFailed;
+  FootstepPatch patch;  // Its fit, DoNG (has_dong is true) and DoN (when has_don).
+};
+
+// A footstep that could not be fitted, and why (listed, never dropped).
+struct HumanFailure {
+  int footstep_id = 0;
+  long long frame = 0;
+  std::string reason;
+};
+
+struct HumanRunInput {
+  std::string recording;     // Absolute, normalised path.
+  std::string format;
+  std::string content_hash;  // RecordingContentHash.
+  std::string annotations;   // Absolute, normalised path.
+  std::string annotations_hash;
+};
+
+struct HumanRunSummary {
+  size_t footsteps = 0, fitted = 0, valid = 0;
+  size_t rejected_curvature = 0, rejected_residual = 0, rejected_coverage = 0;
+  size_t without_don = 0, failed = 0;
+};
+
+struct HumanRun {
+  std::string version;  // Program version.
+  HumanRunInput input;
+  PipelineOptions options;
+  HumanRunSummary summary;
+  std::vector<HumanPatch> patches;     // Footstep id order.
+  std::vector<HumanFailure> failed;    // Footstep id order.
+};
+
+HumanRun RunHuman(const Recording& recording, const AnnotationFile& annotations,
+                  const std::string& annotations_path, const HumanRunOptions& options);
+
 // H.json: {"tool": "trailpatch human", "version", "input": {recording, format, content_hash,
 //   annotations, annotations_hash}, "options", "summary", "patches": [...], "failed": [...]}.
-// Patches in footstep id order; each has footstep_id, frame, pixel, subject, trail, pass, foot,
-// status, fit_status, don_deg (when known), dong_deg, neighbourhood_points and the patch fields.
-Json RunHuman(const Recording& recording, const AnnotationFile& annotations,
-              const std::string& annotations_path, const HumanRunOptions& options);
+// Each patch has footstep_id, frame, pixel, subject, trail, pass, foot, status, fit_status,
+// don_deg (when known), dong_deg, neighbourhood_points, iterations and the patch fields
+// (io/pipeline_json.h AddPatchFitFields). The JSON is built in human.cc: io sits below study.
+void WriteHumanRun(const HumanRun& run, const std::string& path);
 
 }  // namespace trailpatch

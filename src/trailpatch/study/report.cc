@@ -1,7 +1,7 @@
 #include "trailpatch/study/report.h"
 
-#include <cstdlib>
 #include <filesystem>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -43,7 +43,7 @@ Patch PatchFromFields(const JsonReader& p) {
 }
 
 // The 3D picture: the chosen frame's cloud with its fitted patches coloured by status.
-Json RenderScene(const ReportInput& a, const std::string& out_dir, const ReportOptions& o) {
+SceneResult RenderScene(const ReportInput& a, const std::string& out_dir, const ReportOptions& o) {
   const JsonReader r(a.json, a.path);
   const JsonReader frames = r["frames"];
   long long best = -1;
@@ -60,7 +60,11 @@ Json RenderScene(const ReportInput& a, const std::string& out_dir, const ReportO
       best_valid = valid;
     }
   }
-  if (best < 0) return Json{{"rendered", false}, {"why", "no processed frame to draw"}};
+  SceneResult scene;
+  if (best < 0) {
+    scene.why = "no processed frame to draw";
+    return scene;
+  }
   RecordingOptions ro;
   ro.format = r["input"]["format"].String();
   const auto rec = OpenRecording(r["input"]["recording"].String(), ro);
@@ -72,16 +76,212 @@ Json RenderScene(const ReportInput& a, const std::string& out_dir, const ReportO
   spec.title = std::filesystem::path(rec->path()).filename().string() + "  frame " + std::to_string(best);
   spec.stride = 2;
   const JsonReader patches = frames.At(best_index)["patches"];
-  std::map<std::string, int> counts;
   for (size_t i = 0; i < patches.Size(); ++i) {
     const JsonReader p = patches.At(i);
     const std::string status = p["status"].String();
     if (status == "fit_failed") continue;
     spec.patches.push_back({PatchFromFields(p), status});
-    counts[status]++;
+    scene.patches[status]++;
   }
   WritePatchScene(out_dir + "/scene.png", spec);
-  return Json{{"rendered", true}, {"file", "scene.png"}, {"frame", best}, {"patches", counts}};
+  scene.rendered = true;
+  scene.file = "scene.png";
+  scene.frame = best;
+  return scene;
+}
+
+Json SceneToJson(const SceneResult& s) {
+  if (!s.rendered) return Json{{"rendered", false}, {"why", s.why}};
+  return Json{{"rendered", true}, {"file", s.file}, {"frame", s.frame}, {"patches", s.patches}};
+}
+
+// The measures of every input pooled, and what report.json records of each input.
+struct Inputs {
+  MeasureSamples man, aut;
+  DropCounts drops;
+  size_t frames = 0;  // Auto frames processed.
+  Json json = {{"human", Json::array()}, {"auto", Json::array()}};
+};
+
+Inputs ReadInputs(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic) {
+  Inputs in;
+  for (const auto& h : human) {
+    in.man.Append(HumanSamples(h.json, h.path));
+    in.json["human"].push_back({{"file", h.path},
+                                {"content_hash", FileContentHash(h.path)},
+                                {"recording_hash", h.json["input"].value("content_hash", "")},
+                                {"options", h.json.value("options", Json::object())}});
+  }
+  for (const auto& a : automatic) {
+    DropCounts d;
+    in.aut.Append(AutoSamples(a.json, a.path, &d));
+    in.drops.Add(d);
+    in.frames += ProcessedFrames(a.json);
+    in.json["auto"].push_back({{"file", a.path},
+                               {"content_hash", FileContentHash(a.path)},
+                               {"recording_hash", a.json["input"].value("content_hash", "")},
+                               {"options", a.json.value("options", Json::object())},
+                               {"thresholds", a.json.value("thresholds", Json(nullptr))}});
+  }
+  return in;
+}
+
+// Fig. 6: one PNG per measure and the 2x2 grid; returns report.json's "figures".
+Json WriteFigures(const MeasureSamples& man, const MeasureSamples& aut, const std::string& out_dir) {
+  std::vector<HistogramFigureSpec> specs;
+  Json figures = Json::object();
+  for (Measure m : kMeasures) {
+    HistogramFigureSpec s;
+    s.title = MeasureLabel(m);
+    s.unit = MeasureUnit(m);
+    s.man = man[m];
+    s.automatic = aut[m];
+    const std::string file = std::string("fig6_") + MeasureKey(m) + ".png";
+    const HistogramFigureInfo info = WriteHistogramFigure(out_dir + "/" + file, s);
+    figures[MeasureKey(m)] = {{"file", file},
+                              {"lo", info.lo},
+                              {"hi", info.hi},
+                              {"bins", info.bins},
+                              {"man_fraction", info.man_fraction},
+                              {"auto_fraction", info.auto_fraction}};
+    specs.push_back(std::move(s));
+  }
+  HistogramGridOptions grid;
+  grid.title = "Human-selected (man) vs automatically fit (auto) patches";
+  WriteHistogramGrid(out_dir + "/fig6.png", specs, grid);
+  return figures;
+}
+
+// kOn without a display fails in RenderPatchScene with the reason: asked for, never skipped.
+SceneResult Scene(const ReportInput& automatic, const std::string& out_dir, const ReportOptions& o) {
+  SceneResult scene;
+  std::string no_display;
+  if (o.scene == SceneMode::kOff) {
+    scene.why = "disabled (--scene off)";
+  } else if (o.scene == SceneMode::kAuto && !SceneRenderingAvailable(&no_display)) {
+    scene.why = no_display;
+  } else {
+    scene = RenderScene(automatic, out_dir, o);
+  }
+  return scene;
+}
+
+Json ReportJson(const ReportOptions& o, const Inputs& in, const Json& table, const Json& figures,
+                const SceneResult& scene) {
+  return Json{{"tool", "trailpatch report"},
+              {"version", o.version},
+              {"seed", o.seed},
+              {"options",
+               {{"seed", o.seed},
+                {"scene", SceneModeName(o.scene)},
+                {"scene_frame", o.scene_frame},
+                {"verdict",
+                 {{"ks_alpha", kVerdictAlpha},
+                  {"close_effect_size", kVerdictCloseEffect},
+                  {"bootstrap_resamples", kBootstrapResamples}}}}},
+              {"inputs", in.json},
+              {"table1", "table1.json"},
+              {"dropped", table["dropped"]},
+              {"tests", table["tests"]},
+              {"figures", figures},
+              {"scene", SceneToJson(scene)}};
+}
+
+// index.html's number formats: the stream manipulators are printf's %.Nf and %.Ng.
+std::string F(double v, int decimals) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(decimals) << v;
+  return o.str();
+}
+std::string G(double v, int digits) {
+  std::ostringstream o;
+  o << std::setprecision(digits) << v;
+  return o.str();
+}
+
+// One <tr> of plain cells (`left` for the last one: text, not a number).
+std::string Row(const std::vector<std::string>& cells, bool left_last = false) {
+  std::string row = "<tr>";
+  for (size_t i = 0; i < cells.size(); ++i)
+    row += (left_last && i + 1 == cells.size() ? "<td style=\"text-align:left\">" : "<td>") +
+           cells[i] + "</td>";
+  return row + "</tr>\n";
+}
+
+std::string HtmlTable1(const Json& table) {
+  std::string html =
+      "<h2>Table I</h2>\n<table><tr><th>measure</th><th>row</th><th>n</th><th>min</th><th>max</th>"
+      "<th>med</th><th>avg</th><th>std</th></tr>\n";
+  for (Measure m : kMeasures)
+    for (const char* row : {"man", "auto"}) {
+      const Json& s = table["rows"][row][MeasureKey(m)];
+      html += Row({std::string(MeasureLabel(m)) + " (" + MeasureUnit(m) + ")", row,
+                   std::to_string(s["n"].get<size_t>()), F(s["min"], 2), F(s["max"], 2),
+                   F(s["med"], 2), F(s["avg"], 2), F(s["std"], 2)});
+    }
+  return html + "</table>\n";
+}
+
+std::string HtmlTests(const Json& table) {
+  std::string html =
+      "<h2>Are they comparable?</h2>\n<table><tr><th>measure</th><th>KS D</th><th>KS p</th>"
+      "<th>Wasserstein</th><th>effect</th><th>median man, 95% CI</th><th>median auto, 95% CI</th>"
+      "<th>verdict</th></tr>\n";
+  for (Measure m : kMeasures) {
+    const Json& c = table["tests"][MeasureKey(m)];
+    const Json &man = c["median_ci95_man"], &aut = c["median_ci95_auto"];
+    html += Row({MeasureLabel(m), F(c["ks_statistic"], 3), G(c["ks_p_value"], 3),
+                 F(c["wasserstein"], 3), F(c["effect_size"], 2),
+                 "[" + F(man[0], 2) + ", " + F(man[1], 2) + "]",
+                 "[" + F(aut[0], 2) + ", " + F(aut[1], 2) + "]",
+                 Html(c["verdict"].get<std::string>())},
+                true);
+  }
+  return html + "</table>\n<p>Effect = Wasserstein distance / pooled standard deviation. The KS test "
+                "rejects tiny differences with tens of thousands of patches; read the effect size too.</p>\n";
+}
+
+std::string HtmlInputs(const Json& inputs) {
+  std::ostringstream html;
+  html << "<h2>Inputs</h2>\n<ul>\n";
+  for (const char* kind : {"human", "auto"})
+    for (const auto& in : inputs[kind])
+      html << "<li>" << kind << ": <code>" << Html(in["file"].get<std::string>()) << "</code> "
+           << in["content_hash"].get<std::string>().substr(0, 23) << "&hellip; (recording "
+           << in["recording_hash"].get<std::string>().substr(0, 23) << "&hellip;)</li>\n";
+  html << "</ul>\n";
+  return html.str();
+}
+
+// index.html: everything of report.json on one page.
+std::string IndexHtml(const ReportOptions& o, const Inputs& in, const Json& table,
+                      const SceneResult& scene) {
+  std::ostringstream html;
+  html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>trailpatch report</title>\n"
+          "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:"
+          "collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}img{max-width:100%}"
+          "code{background:#eee}</style></head><body>\n"
+       << "<h1>Human-selected vs automatic patches</h1>\n<p>" << in.man[Measure::kKmin].size()
+       << " human patches; " << in.aut[Measure::kKmin].size() << " automatic patches on " << in.frames
+       << " frames. trailpatch " << Html(o.version) << ", bootstrap seed " << o.seed << ".</p>\n";
+  html << HtmlTable1(table);
+  html << "<p>Dropped by the validation checks: <b>" << F(100.0 * in.drops.dropped_fraction(), 2)
+       << "%</b> of " << in.drops.fitted() << " fitted patches (curvature "
+       << in.drops.rejected_curvature << ", residual " << in.drops.rejected_residual << ", coverage "
+       << in.drops.rejected_coverage << "; the paper: 1.4%).</p>\n";
+  html << HtmlTests(table);
+  html << "<h2>Fig. 6</h2>\n<img src=\"fig6.png\" alt=\"histograms\">\n";
+  if (scene.rendered)
+    html << "<h2>Frame " << scene.frame
+         << " with its patches</h2>\n<p>valid red, rejected: curvature yellow, residual purple, "
+            "coverage green.</p>\n<img src=\"scene.png\" alt=\"3D scene\">\n";
+  else
+    html << "<p>3D picture not rendered: " << Html(scene.why) << "</p>\n";
+  html << HtmlInputs(in.json);
+  html << "<p>Files: <a href=\"table1.md\">table1.md</a>, <a href=\"table1.csv\">table1.csv</a>, "
+          "<a href=\"table1.json\">table1.json</a>, <a href=\"report.json\">report.json</a> (resolved "
+          "options of every input).</p>\n</body></html>\n";
+  return html.str();
 }
 
 }  // namespace
@@ -104,161 +304,29 @@ bool ReportOptions::Check(std::string* why) const {
   return true;
 }
 
-Json WriteReport(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic,
-                 const std::string& out_dir, const ReportOptions& o) {
+ReportResult WriteReport(const std::vector<ReportInput>& human,
+                         const std::vector<ReportInput>& automatic, const std::string& out_dir,
+                         const ReportOptions& o) {
   if (human.empty() || automatic.empty()) throw Error("report: needs at least one human and one auto file");
   std::string why;
   if (!o.Check(&why)) throw Error("report options: " + why);
   MakeDirectories(out_dir);
-  MeasureSamples man, aut;
-  DropCounts drops;
-  Json inputs = {{"human", Json::array()}, {"auto", Json::array()}};
-  size_t frames = 0;
-  for (const auto& h : human) {
-    man.Append(HumanSamples(h.json, h.path));
-    inputs["human"].push_back({{"file", h.path},
-                               {"content_hash", FileContentHash(h.path)},
-                               {"recording_hash", h.json["input"].value("content_hash", "")},
-                               {"options", h.json.value("options", Json::object())}});
-  }
-  for (const auto& a : automatic) {
-    DropCounts d;
-    aut.Append(AutoSamples(a.json, a.path, &d));
-    drops.Add(d);
-    frames += ProcessedFrames(a.json);
-    inputs["auto"].push_back({{"file", a.path},
-                              {"content_hash", FileContentHash(a.path)},
-                              {"recording_hash", a.json["input"].value("content_hash", "")},
-                              {"options", a.json.value("options", Json::object())},
-                              {"thresholds", a.json.value("thresholds", Json(nullptr))}});
-  }
-  Json table = BuildTable1(man, aut, drops, o.seed);
-  table["frames"] = frames;
+  const Inputs in = ReadInputs(human, automatic);
+  Json table = BuildTable1(in.man, in.aut, in.drops, o.seed);
+  table["frames"] = in.frames;
   WriteJsonFile(out_dir + "/table1.json", table);
-  const std::string md = Table1Markdown(table);
-  WriteFileAtomic(out_dir + "/table1.md", md);
+  WriteFileAtomic(out_dir + "/table1.md", Table1Markdown(table));
   WriteFileAtomic(out_dir + "/table1.csv", Table1Csv(table));
-
-  // Fig. 6: one PNG per measure and the 2x2 grid.
-  std::vector<HistogramFigureSpec> specs;
-  Json figures = Json::object();
-  for (Measure m : kMeasures) {
-    HistogramFigureSpec s;
-    s.title = MeasureLabel(m);
-    s.unit = MeasureUnit(m);
-    s.man = man[m];
-    s.automatic = aut[m];
-    const std::string file = std::string("fig6_") + MeasureKey(m) + ".png";
-    const HistogramFigureInfo info = WriteHistogramFigure(out_dir + "/" + file, s);
-    figures[MeasureKey(m)] = {{"file", file},
-                              {"lo", info.lo},
-                              {"hi", info.hi},
-                              {"bins", info.bins},
-                              {"man_fraction", info.man_fraction},
-                              {"auto_fraction", info.auto_fraction}};
-    specs.push_back(std::move(s));
-  }
-  HistogramGridOptions grid;
-  grid.title = "Human-selected (man) vs automatically fit (auto) patches";
-  WriteHistogramGrid(out_dir + "/fig6.png", specs, grid);
-
-  // kOn without a display fails in RenderPatchScene with the reason: asked for, never skipped.
-  Json scene = {{"rendered", false}};
-  std::string no_display;
-  if (o.scene == SceneMode::kOff) {
-    scene["why"] = "disabled (--scene off)";
-  } else if (o.scene == SceneMode::kAuto && !SceneRenderingAvailable(&no_display)) {
-    scene["why"] = no_display;
-  } else {
-    scene = RenderScene(automatic.front(), out_dir, o);
-  }
-
-  Json report = {{"tool", "trailpatch report"},
-                 {"version", o.version},
-                 {"seed", o.seed},
-                 {"options",
-                  {{"seed", o.seed},
-                   {"scene", SceneModeName(o.scene)},
-                   {"scene_frame", o.scene_frame},
-                   {"verdict",
-                    {{"ks_alpha", kVerdictAlpha},
-                     {"close_effect_size", kVerdictCloseEffect},
-                     {"bootstrap_resamples", kBootstrapResamples}}}}},
-                 {"inputs", inputs},
-                 {"table1", "table1.json"},
-                 {"dropped", table["dropped"]},
-                 {"tests", table["tests"]},
-                 {"figures", figures},
-                 {"scene", scene}};
-  WriteJsonFile(out_dir + "/report.json", report);
-
-  std::ostringstream html;
-  html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>trailpatch report</title>\n"
-          "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:"
-          "collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}img{max-width:100%}"
-          "code{background:#eee}</style></head><body>\n"
-       << "<h1>Human-selected vs automatic patches</h1>\n<p>" << man[Measure::kKmin].size()
-       << " human patches; " << aut[Measure::kKmin].size() << " automatic patches on " << frames
-       << " frames. trailpatch " << Html(o.version) << ", bootstrap seed " << o.seed << ".</p>\n";
-  // Table I as HTML.
-  html << "<h2>Table I</h2>\n<table><tr><th>measure</th><th>row</th><th>n</th><th>min</th><th>max</th>"
-          "<th>med</th><th>avg</th><th>std</th></tr>\n";
-  for (Measure m : kMeasures)
-    for (const char* row : {"man", "auto"}) {
-      const Json& s = table["rows"][row][MeasureKey(m)];
-      char buf[256];
-      std::snprintf(buf, sizeof(buf),
-                    "<tr><td>%s (%s)</td><td>%s</td><td>%zu</td><td>%.2f</td><td>%.2f</td><td>%.2f</td>"
-                    "<td>%.2f</td><td>%.2f</td></tr>\n",
-                    MeasureLabel(m), MeasureUnit(m), row, s["n"].get<size_t>(), s["min"].get<double>(),
-                    s["max"].get<double>(), s["med"].get<double>(), s["avg"].get<double>(),
-                    s["std"].get<double>());
-      html << buf;
-    }
-  html << "</table>\n";
-  char dropped[256];
-  std::snprintf(dropped, sizeof(dropped),
-                "<p>Dropped by the validation checks: <b>%.2f%%</b> of %zu fitted patches "
-                "(curvature %zu, residual %zu, coverage %zu; the paper: 1.4%%).</p>\n",
-                100.0 * drops.dropped_fraction(), drops.fitted(), drops.rejected_curvature,
-                drops.rejected_residual, drops.rejected_coverage);
-  html << dropped;
-  html << "<h2>Are they comparable?</h2>\n<table><tr><th>measure</th><th>KS D</th><th>KS p</th>"
-          "<th>Wasserstein</th><th>effect</th><th>median man, 95% CI</th><th>median auto, 95% CI</th>"
-          "<th>verdict</th></tr>\n";
-  for (Measure m : kMeasures) {
-    const Json& c = table["tests"][MeasureKey(m)];
-    char buf[512];
-    std::snprintf(buf, sizeof(buf),
-                  "<tr><td>%s</td><td>%.3f</td><td>%.3g</td><td>%.3f</td><td>%.2f</td><td>[%.2f, %.2f]</td>"
-                  "<td>[%.2f, %.2f]</td><td style=\"text-align:left\">%s</td></tr>\n",
-                  MeasureLabel(m), c["ks_statistic"].get<double>(), c["ks_p_value"].get<double>(),
-                  c["wasserstein"].get<double>(), c["effect_size"].get<double>(),
-                  c["median_ci95_man"][0].get<double>(), c["median_ci95_man"][1].get<double>(),
-                  c["median_ci95_auto"][0].get<double>(), c["median_ci95_auto"][1].get<double>(),
-                  Html(c["verdict"].get<std::string>()).c_str());
-    html << buf;
-  }
-  html << "</table>\n<p>Effect = Wasserstein distance / pooled standard deviation. The KS test "
-          "rejects tiny differences with tens of thousands of patches; read the effect size too.</p>\n";
-  html << "<h2>Fig. 6</h2>\n<img src=\"fig6.png\" alt=\"histograms\">\n";
-  if (scene.value("rendered", false))
-    html << "<h2>Frame " << scene["frame"].get<long long>()
-         << " with its patches</h2>\n<p>valid red, rejected: curvature yellow, residual purple, "
-            "coverage green.</p>\n<img src=\"scene.png\" alt=\"3D scene\">\n";
-  else
-    html << "<p>3D picture not rendered: " << Html(scene.value("why", std::string())) << "</p>\n";
-  html << "<h2>Inputs</h2>\n<ul>\n";
-  for (const char* kind : {"human", "auto"})
-    for (const auto& in : inputs[kind])
-      html << "<li>" << kind << ": <code>" << Html(in["file"].get<std::string>()) << "</code> "
-           << in["content_hash"].get<std::string>().substr(0, 23) << "&hellip; (recording "
-           << in["recording_hash"].get<std::string>().substr(0, 23) << "&hellip;)</li>\n";
-  html << "</ul>\n<p>Files: <a href=\"table1.md\">table1.md</a>, <a href=\"table1.csv\">table1.csv</a>, "
-          "<a href=\"table1.json\">table1.json</a>, <a href=\"report.json\">report.json</a> (resolved "
-          "options of every input).</p>\n</body></html>\n";
-  WriteFileAtomic(out_dir + "/index.html", html.str());
-  return report;
+  const Json figures = WriteFigures(in.man, in.aut, out_dir);
+  ReportResult result;
+  result.scene = Scene(automatic.front(), out_dir, o);
+  WriteJsonFile(out_dir + "/report.json", ReportJson(o, in, table, figures, result.scene));
+  WriteFileAtomic(out_dir + "/index.html", IndexHtml(o, in, table, result.scene));
+  result.human_patches = in.man[Measure::kKmin].size();
+  result.auto_patches = in.aut[Measure::kKmin].size();
+  result.frames = in.frames;
+  result.dropped = in.drops;
+  return result;
 }
 
 }  // namespace trailpatch

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "trailpatch/study/measures.h"
 #include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
@@ -28,9 +30,25 @@ struct ReportInput {
   std::string path;
 };
 
+// The 3D picture: drawn (file, frame, patches drawn by status) or why not.
+struct SceneResult {
+  bool rendered = false;
+  std::string why;                    // When not rendered.
+  std::string file;                   // "scene.png" when rendered.
+  long long frame = -1;
+  std::map<std::string, int> patches;  // Drawn patches by status name.
+};
+
+struct ReportResult {
+  size_t human_patches = 0, auto_patches = 0;  // Measured patches (auto: valid ones).
+  size_t frames = 0;                           // Auto frames processed.
+  DropCounts dropped;
+  SceneResult scene;
+};
+
 // Writes DIR/{table1.md, table1.csv, table1.json, report.json, fig6_*.png, fig6.png, scene.png,
-// index.html}; returns report.json's content. Several human files may be pooled.
-Json WriteReport(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic,
+// index.html}. Several human files may be pooled.
+ReportResult WriteReport(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic,
                  const std::string& out_dir, const ReportOptions& options);
 
 }  // namespace trailpatch

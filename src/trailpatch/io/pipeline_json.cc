@@ -1,0 +1,153 @@
+#include "trailpatch/io/pipeline_json.h"
+
+#include "trailpatch/patch/patch.h"
+#include "trailpatch/util/strings.h"
+
+namespace trailpatch {
+namespace {
+
+Json Vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+Json Vec(const Eigen::Vector2d& v) { return Json::array({v.x(), v.y()}); }
+
+// The four stage medians as P.timings.json writes them (no warmup flag).
+Json MediansToJson(const StageTimings& t) {
+  return Json{{"stage1", t.stage1_ms}, {"stage2_3", t.stage2_3_ms}, {"stage4", t.stage4_ms},
+              {"total", t.total_ms}};
+}
+
+Json SummaryToJson(const AutoRunSummary& s) {
+  return Json{{"frames_requested", s.frames_requested},
+              {"frames_processed", s.frames_processed},
+              {"frames_without_gravity", s.frames_without_gravity},
+              {"bad_frames", s.bad_frames},
+              {"patches_fitted", s.patches_fitted},
+              {"valid", s.valid},
+              {"rejected_curvature", s.rejected_curvature},
+              {"rejected_residual", s.rejected_residual},
+              {"rejected_coverage", s.rejected_coverage},
+              {"fit_failed", s.fit_failed},
+              {"dropped_fraction", s.dropped_fraction}};
+}
+
+}  // namespace
+
+void AddPatchFitFields(const PatchFit& fit, Json* j) {
+  if (AutoStatusFromFit(fit.status) == AutoPatchStatus::kFitFailed) return;
+  const Patch& patch = fit.patch;
+  (*j)["kmin"] = patch.kmin();
+  (*j)["kmax"] = patch.kmax();
+  (*j)["k"] = Vec(patch.k);
+  (*j)["r"] = Vec(patch.r);
+  (*j)["center"] = Vec(patch.c);
+  (*j)["normal"] = Vec(patch.Normal());
+  (*j)["d"] = Vec(patch.d);
+  (*j)["surface"] = SurfaceTypeName(patch.surface);
+  (*j)["boundary"] = BoundaryTypeName(patch.boundary);
+  (*j)["residual_rms_m"] = fit.residual_rms_m;
+  (*j)["coverage"] = fit.coverage;
+}
+
+Json AutoPatchToJson(const AutoPatch& p) {
+  Json j = {{"frame", p.frame},
+            {"pixel", {p.pixel.x(), p.pixel.y()}},
+            {"status", ToString(p.status)},
+            {"fit_status", FitStatusName(p.fit.status)},
+            {"don_deg", p.don_deg},
+            {"dong_deg", p.dong_deg},
+            {"neighbourhood_points", p.neighbourhood_points},
+            {"iterations", p.fit.iterations}};
+  if (p.status != AutoPatchStatus::kFitFailed) j["patch_dong_deg"] = p.patch_dong_deg;
+  AddPatchFitFields(p.fit, &j);
+  return j;
+}
+
+Json TimingsToJson(const StageTimings& t) {
+  Json j = MediansToJson(t);
+  j["warmup"] = t.warmup;
+  return j;
+}
+
+Json SeedCountsToJson(const FrameResult& r) {
+  return Json{{"valid_points_D", r.counts.valid_points},
+              {"in_roi", r.counts.roi_seeds},
+              {"removed_no_normal", r.counts.no_normal},
+              {"removed_don", r.counts.removed_don},
+              {"removed_dong", r.counts.removed_dong},
+              {"salient", r.counts.kept},
+              {"removed_subsample", r.subsampled_out},
+              {"removed_no_neighbourhood", r.no_neighbourhood},
+              {"fitted", r.patches.size()},
+              {"valid", r.CountStatus(AutoPatchStatus::kValid)},
+              {"rejected_curvature", r.CountStatus(AutoPatchStatus::kRejectedCurvature)},
+              {"rejected_residual", r.CountStatus(AutoPatchStatus::kRejectedResidual)},
+              {"rejected_coverage", r.CountStatus(AutoPatchStatus::kRejectedCoverage)},
+              {"fit_failed", r.CountStatus(AutoPatchStatus::kFitFailed)}};
+}
+
+Json FrameResultToJson(const FrameResult& r) {
+  Json j = {{"frame", r.frame},
+            {"timestamp_s", r.timestamp_s},
+            {"processed", r.processed},
+            {"gravity_source", ToString(r.gravity_source)}};
+  if (!r.processed) {
+    j["skip_reason"] = r.skip_reason;
+    return j;
+  }
+  j["gravity"] = Vec(r.gravity_in_cam);
+  j["fixation_point"] = Vec(r.fixation_point);
+  j["seeds"] = SeedCountsToJson(r);
+  Json patches = Json::array();
+  for (const auto& p : r.patches) patches.push_back(AutoPatchToJson(p));
+  j["patches"] = std::move(patches);
+  return j;
+}
+
+Json AutoRunToJson(const AutoRun& run) {
+  Json bad = Json::array(), frames = Json::array();
+  for (const BadFrame& b : run.bad_frames) bad.push_back({{"frame", b.frame}, {"error", b.error}});
+  for (const FrameResult& r : run.frames) frames.push_back(FrameResultToJson(r));
+  return Json{{"tool", "trailpatch auto"},
+              {"version", run.version},
+              {"input",
+               {{"recording", run.input.recording},
+                {"format", run.input.format},
+                {"content_hash", run.input.content_hash},
+                {"frames_in_recording", run.input.frames_in_recording}}},
+              {"options", run.options.ToJson()},
+              {"thresholds", run.thresholds ? run.thresholds->ToJson() : Json(nullptr)},
+              {"summary", SummaryToJson(run.summary)},
+              {"bad_frames", bad},
+              {"frames", frames}};
+}
+
+Json AutoRunTimingsToJson(const AutoRun& run) {
+  const AutoRunTimings& t = run.timings;
+  Json frames = Json::array();
+  for (const FrameResult& r : run.frames) {
+    if (!r.processed) continue;
+    Json tj = TimingsToJson(r.timings);
+    tj["frame"] = r.frame;
+    frames.push_back(tj);
+  }
+  return Json{{"tool", "trailpatch auto"},
+              {"threads", t.threads},
+              {"wall_s", t.wall_s},
+              {"median_ms", MediansToJson(t.median_ms)},
+              {"median_frames", t.median_frames},
+              {"median_over", t.median_over},
+              {"warmup_frames", t.warmup_frames},
+              {"warmup_median_ms", t.warmup_median_ms ? MediansToJson(*t.warmup_median_ms) : Json(nullptr)},
+              {"valid_patches_per_s", t.valid_patches_per_s},
+              {"frames", frames}};
+}
+
+std::string TimingsPathFor(const std::string& path) {
+  return (EndsWith(path, ".json") ? path.substr(0, path.size() - 5) : path) + ".timings.json";
+}
+
+void WriteAutoRun(const AutoRun& run, const std::string& path, const std::string& timings_path) {
+  WriteJsonFile(path, AutoRunToJson(run));
+  WriteJsonFile(timings_path.empty() ? TimingsPathFor(path) : timings_path, AutoRunTimingsToJson(run));
+}
+
+}  // namespace trailpatch
