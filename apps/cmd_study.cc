@@ -5,6 +5,7 @@
 #include "pipeline_args.h"
 #include "recording_options.h"
 #include "trailpatch/annotation/annotation.h"
+#include "trailpatch/io/study_json.h"
 #include "trailpatch/study/experiment.h"
 #include "trailpatch/study/human.h"
 #include "trailpatch/study/measures.h"
@@ -48,22 +49,22 @@ int RunThresholds(int argc, char** argv) {
   args.AddRequired("out", "thresholds JSON (read by auto --thresholds)");
   if (!args.Parse(argc, argv)) return 0;
   MeasureSamples man;
-  Json sources = Json::array();
+  ThresholdsSource sources;
   for (const std::string& p : args.positionals()) {
     man.Append(HumanSamples(ReadJsonFile(p), p));
-    sources.push_back({{"file", p}, {"content_hash", FileContentHash(p)}});
+    sources.human.push_back({p, FileContentHash(p)});
   }
-  const Json t = BuildThresholdsJson(man, {{"human", sources}});
-  WriteJsonFile(args.Get("out"), t);
-  for (Measure m : kMeasures) {
-    const Json& s = t["statistics"][MeasureKey(m)];
+  const ThresholdsResult t = ComputeThresholds(man, sources);
+  WriteJsonFile(args.Get("out"), ThresholdsToJson(t));
+  for (size_t i = 0; i < kMeasures.size(); ++i) {
+    const Summary& s = t.statistics[i];
     std::printf("%-6s n %4d  min %7.2f  max %7.2f  med %7.2f  avg %7.2f  std %6.2f  (%s)\n",
-                MeasureLabel(m), s["n"].get<int>(), s["min"].get<double>(), s["max"].get<double>(),
-                s["med"].get<double>(), s["avg"].get<double>(), s["std"].get<double>(), MeasureUnit(m));
+                MeasureLabel(kMeasures[i]), static_cast<int>(s.n), s.min, s.max, s.median, s.mean,
+                s.std, MeasureUnit(kMeasures[i]));
   }
   std::printf("thresholds: phi_d %.2f deg, phi_g %.2f deg, kappa_min %.2f 1/m, kappa_max %.2f 1/m -> %s\n",
-              t["don_max_deg"].get<double>(), t["dong_max_deg"].get<double>(), t["kmin_min"].get<double>(),
-              t["kmax_max"].get<double>(), args.Get("out").c_str());
+              t.values.don_max_deg, t.values.dong_max_deg, t.values.kmin_min, t.values.kmax_max,
+              args.Get("out").c_str());
   return 0;
 }
 

@@ -1,6 +1,6 @@
 trailpatch_add_test(study_test
   SRCS measures_test.cc
-  DEPS trailpatch_study)
+  DEPS trailpatch_study trailpatch_io)
 
 # End to end on datasets/synth_ci.json through the CLI. The report's scene renders with VTK's
 # X11/GLX backend, so like report_scene_test the whole binary runs as one ctest entry inside
@@ -27,7 +27,7 @@ add_dependencies(study_check_test trailpatch)
 # command end to end with its one-line errors.
 trailpatch_add_test(study_accuracy_test
   SRCS accuracy_test.cc
-  DEPS trailpatch_study)
+  DEPS trailpatch_study trailpatch_io)
 trailpatch_add_test(study_cli_accuracy_test
   SRCS cli_accuracy_test.cc
   DEPS trailpatch_util)

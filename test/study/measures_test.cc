@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "test_util.h"
+#include "trailpatch/io/study_json.h"
 #include "trailpatch/study/measures.h"
 #include "trailpatch/study/table1.h"
 #include "trailpatch/util/random.h"
@@ -42,8 +43,11 @@ MeasureSamples Gaussian(uint64_t seed, size_t n, double shift) {
 
 TEST(Thresholds, FromSamplesAreMeanPlusThreeSampleSigma) {
   const MeasureSamples man = Gaussian(test::BaseSeed(), 500, 0);
-  const Json t = BuildThresholdsJson(man, {{"from", "test"}});
+  const ThresholdsResult r = ComputeThresholds(man, {{{"h.json", "sha256:0"}}, ""});
+  const Json t = ThresholdsToJson(r);
   const Summary don = Summarize(man[Measure::kDon]);
+  EXPECT_DOUBLE_EQ(r.values.don_max_deg, don.mean + 3 * don.std);
+  EXPECT_EQ(t["source"], Json::parse(R"({"human": [{"file": "h.json", "content_hash": "sha256:0"}]})"));
   EXPECT_DOUBLE_EQ(t["don_max_deg"].get<double>(), don.mean + 3 * don.std);
   const Summary kmin = Summarize(man[Measure::kKmin]);
   EXPECT_DOUBLE_EQ(t["kmin_min"].get<double>(), kmin.mean - 3 * kmin.std);
@@ -61,7 +65,9 @@ TEST(Table1, RowsTestsAndDroppedFraction) {
   drops.valid = 986;
   drops.rejected_curvature = 10;
   drops.rejected_residual = 4;
-  const Json t = BuildTable1(man, same, drops, 5);
+  const Table1 table = BuildTable1(man, same, drops, 5);
+  const Json t = Table1ToJson(table);
+  EXPECT_EQ(table.automatic[static_cast<int>(Measure::kKmin)].n, 4000u);
   EXPECT_NEAR(t["dropped_fraction"].get<double>(), 0.014, 1e-12);
   EXPECT_EQ(t["rows"]["man"]["kmin"]["n"], 400);
   EXPECT_EQ(t["rows"]["auto"]["kmin"]["n"], 4000);
@@ -69,17 +75,17 @@ TEST(Table1, RowsTestsAndDroppedFraction) {
     EXPECT_GT(t["tests"][MeasureKey(m)]["ks_p_value"].get<double>(), 0.001) << MeasureKey(m);
     EXPECT_NE(t["tests"][MeasureKey(m)]["verdict"].get<std::string>(), "different") << MeasureKey(m);
   }
-  const Json d = BuildTable1(man, shifted, drops, 5);
+  const Json d = Table1ToJson(BuildTable1(man, shifted, drops, 5));
   EXPECT_EQ(d["tests"]["kmin"]["verdict"], "different");
   EXPECT_LT(d["tests"]["kmin"]["ks_p_value"].get<double>(), 1e-6);
-  const std::string md = Table1Markdown(t);
+  const std::string md = Table1Markdown(table);
   EXPECT_NE(md.find("| DoN (deg) |"), std::string::npos) << md;
   EXPECT_NE(md.find("Dropped by the validation checks: 1.4% of 1000"), std::string::npos) << md;
-  const std::string csv = Table1Csv(t);
+  const std::string csv = Table1Csv(table);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "measure,row,n,min,max,med,avg,std");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
   // Deterministic for a seed.
-  EXPECT_EQ(DumpJson(BuildTable1(man, same, drops, 5)), DumpJson(t));
+  EXPECT_EQ(DumpJson(Table1ToJson(BuildTable1(man, same, drops, 5))), DumpJson(t));
 }
 
 }  // namespace

@@ -8,10 +8,6 @@
 
 namespace trailpatch {
 
-Json Summary::ToJson() const {
-  return Json{{"n", n}, {"min", min}, {"max", max}, {"med", median}, {"avg", mean}, {"std", std}};
-}
-
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const size_t m = v.size() / 2;
@@ -57,10 +53,6 @@ Summary Summarize(const std::vector<double>& values, const std::string& what) {
     s.std = std::sqrt(ss / (values.size() - 1));
   }
   return s;
-}
-
-Json Histogram::ToJson() const {
-  return Json{{"lo", lo}, {"hi", hi}, {"counts", counts}, {"below", below}, {"above", above}};
 }
 
 Histogram MakeHistogram(const std::vector<double>& values, double lo, double hi, size_t bins) {

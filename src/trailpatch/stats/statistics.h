@@ -1,14 +1,14 @@
 // Descriptive statistics, histograms and two-sample comparisons for Table I (paper Section IV-B)
 // and beyond: Kolmogorov-Smirnov, Wasserstein-1 and bootstrap confidence intervals of medians.
 // Inputs must be finite: Summarize() and friends throw Error on NaN/inf instead of letting it
-// slip into a histogram (PCL's DoN turns NaN into 0 silently; we do not).
+// slip into a histogram (PCL's DoN turns NaN into 0 silently; we do not). Their JSON is
+// io/study_json.h's.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -16,7 +16,6 @@ namespace trailpatch {
 struct Summary {
   size_t n = 0;
   double min = 0, max = 0, median = 0, mean = 0, std = 0;
-  Json ToJson() const;  // {"n","min","max","med","avg","std"}
 };
 
 // Throws Error naming `what` when a value is not finite. n = 0 gives all zeros; n = 1 std = 0.
@@ -37,7 +36,6 @@ struct Histogram {
   std::vector<size_t> counts;   // counts[i] covers [lo + i w, lo + (i + 1) w), the last bin closed.
   size_t below = 0, above = 0;  // Values outside [lo, hi].
   double bin_width() const { return counts.empty() ? 0 : (hi - lo) / counts.size(); }
-  Json ToJson() const;
 };
 
 Histogram MakeHistogram(const std::vector<double>& values, double lo, double hi, size_t bins);

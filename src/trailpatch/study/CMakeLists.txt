@@ -1,6 +1,11 @@
 # The human-subject study of paper Sec. IV: human patches, thresholds, Table I, the report and
 # the one-command experiment; accuracy against a synthetic recording's analytic truth. On top of pipeline, annotation and report.
+# Two targets around io/: the Table I statistics (measures, table1: plain data, no files) sit
+# below trailpatch_io, which writes them; the rest writes its files through io.
+trailpatch_add_library(trailpatch_measures
+  SRCS measures.cc table1.cc
+  PUBLIC_DEPS trailpatch_stats trailpatch_util)
 trailpatch_add_library(trailpatch_study
-  SRCS measures.cc table1.cc human.cc report.cc experiment.cc check.cc accuracy.cc
+  SRCS human.cc report.cc experiment.cc check.cc accuracy.cc
   PUBLIC_DEPS trailpatch_stats trailpatch_util trailpatch_pipeline trailpatch_annotation
-    trailpatch_report trailpatch_synth trailpatch_io)
+    trailpatch_report trailpatch_synth trailpatch_measures trailpatch_io)

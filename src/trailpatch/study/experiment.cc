@@ -7,6 +7,7 @@
 
 #include "trailpatch/annotation/annotation.h"
 #include "trailpatch/io/pipeline_json.h"
+#include "trailpatch/io/study_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/study/human.h"
@@ -217,17 +218,17 @@ ExperimentResult RunExperiment(const std::string& config_path, const std::string
   const auto t_human = std::chrono::steady_clock::now();
   const std::vector<ReportInput> humans = RunHumans(config, out_dir, eo.version);
   MeasureSamples man;
-  Json sources = Json::array();
+  ThresholdsSource sources;
   for (const ReportInput& h : humans) {
     man.Append(HumanSamples(h.json, h.path));
-    sources.push_back({{"file", h.path}, {"content_hash", FileContentHash(h.path)}});
+    sources.human.push_back({h.path, FileContentHash(h.path)});
   }
+  sources.config = config_path;
   result.human_patches = man[Measure::kKmin].size();
   result.wall_s.human = Since(t_human);
 
   // Thresholds: derived from the human patches, or the config's proposal (issue 7).
-  Json thresholds_json = BuildThresholdsJson(man, {{"human", sources}, {"config", config_path}});
-  WriteJsonFile(out_dir + "/thresholds.json", thresholds_json);
+  WriteJsonFile(out_dir + "/thresholds.json", ThresholdsToJson(ComputeThresholds(man, sources)));
   Thresholds thresholds = Thresholds::FromJsonFile(out_dir + "/thresholds.json");
   std::string thresholds_from = out_dir + "/thresholds.json";
   if (c.Has("thresholds")) {

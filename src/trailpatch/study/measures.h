@@ -1,5 +1,6 @@
 // The four patch measures of Table I and Fig. 6 (paper Sec. IV-B) gathered from `human` and
-// `auto` outputs, the 3-sigma thresholds derived from them, and the comparison of the two.
+// `auto` outputs (io/study_json.h reads them from H.json and P.json), the 3-sigma thresholds
+// derived from them, and the comparison of the two.
 //
 // Which patches count:
 //   man   every footstep whose fit produced a patch (valid or rejected by steps 13-15: the
@@ -17,7 +18,6 @@
 #include <vector>
 
 #include "trailpatch/stats/statistics.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -41,16 +41,8 @@ struct DropCounts {
   size_t fit_failed = 0;  // Not counted as "dropped": no patch was fitted.
   size_t fitted() const { return valid + rejected_curvature + rejected_residual + rejected_coverage; }
   double dropped_fraction() const;
-  Json ToJson() const;
   void Add(const DropCounts& o);
 };
-
-// Reads the patches of a `trailpatch human` (H.json) or `trailpatch auto` (P.json) output.
-// Throws Error naming the file and the field on a malformed file.
-MeasureSamples HumanSamples(const Json& human, const std::string& file);
-MeasureSamples AutoSamples(const Json& automatic, const std::string& file, DropCounts* drops);
-// Frames of an auto output that were processed (for "same frames as above").
-size_t ProcessedFrames(const Json& automatic);
 
 // Sec. IV-B: phi_d = mean + 3 sigma of DoN, phi_g = mean + 3 sigma of DoNG,
 // kappa_min = mean - 3 sigma of kmin, kappa_max = mean + 3 sigma of kmax.
@@ -68,7 +60,6 @@ struct Comparison {
   double effect_size = 0;  // Wasserstein / pooled standard deviation.
   ConfidenceInterval median_ci_a, median_ci_b;
   std::string verdict;
-  Json ToJson() const;
 };
 // `seed` drives the bootstrap. Verdict: "indistinguishable" when KS p >= alpha; "different but
 // close" when the effect size < close_effect; "different" otherwise.

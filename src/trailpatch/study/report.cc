@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 
+#include "trailpatch/io/study_json.h"
 #include "trailpatch/patch/patch.h"
 #include "trailpatch/report/figures.h"
 #include "trailpatch/report/scene.h"
@@ -208,33 +209,31 @@ std::string Row(const std::vector<std::string>& cells, bool left_last = false) {
   return row + "</tr>\n";
 }
 
-std::string HtmlTable1(const Json& table) {
+std::string HtmlTable1(const Table1& table) {
   std::string html =
       "<h2>Table I</h2>\n<table><tr><th>measure</th><th>row</th><th>n</th><th>min</th><th>max</th>"
       "<th>med</th><th>avg</th><th>std</th></tr>\n";
-  for (Measure m : kMeasures)
+  for (size_t i = 0; i < kMeasures.size(); ++i)
     for (const char* row : {"man", "auto"}) {
-      const Json& s = table["rows"][row][MeasureKey(m)];
-      html += Row({std::string(MeasureLabel(m)) + " (" + MeasureUnit(m) + ")", row,
-                   std::to_string(s["n"].get<size_t>()), F(s["min"], 2), F(s["max"], 2),
-                   F(s["med"], 2), F(s["avg"], 2), F(s["std"], 2)});
+      const Summary& s = std::string(row) == "man" ? table.man[i] : table.automatic[i];
+      html += Row({std::string(MeasureLabel(kMeasures[i])) + " (" + MeasureUnit(kMeasures[i]) + ")",
+                   row, std::to_string(s.n), F(s.min, 2), F(s.max, 2), F(s.median, 2),
+                   F(s.mean, 2), F(s.std, 2)});
     }
   return html + "</table>\n";
 }
 
-std::string HtmlTests(const Json& table) {
+std::string HtmlTests(const Table1& table) {
   std::string html =
       "<h2>Are they comparable?</h2>\n<table><tr><th>measure</th><th>KS D</th><th>KS p</th>"
       "<th>Wasserstein</th><th>effect</th><th>median man, 95% CI</th><th>median auto, 95% CI</th>"
       "<th>verdict</th></tr>\n";
-  for (Measure m : kMeasures) {
-    const Json& c = table["tests"][MeasureKey(m)];
-    const Json &man = c["median_ci95_man"], &aut = c["median_ci95_auto"];
-    html += Row({MeasureLabel(m), F(c["ks_statistic"], 3), G(c["ks_p_value"], 3),
-                 F(c["wasserstein"], 3), F(c["effect_size"], 2),
-                 "[" + F(man[0], 2) + ", " + F(man[1], 2) + "]",
-                 "[" + F(aut[0], 2) + ", " + F(aut[1], 2) + "]",
-                 Html(c["verdict"].get<std::string>())},
+  for (size_t i = 0; i < kMeasures.size(); ++i) {
+    const Comparison& c = table.tests[i];
+    html += Row({MeasureLabel(kMeasures[i]), F(c.ks.statistic, 3), G(c.ks.p_value, 3),
+                 F(c.wasserstein, 3), F(c.effect_size, 2),
+                 "[" + F(c.median_ci_a.lo, 2) + ", " + F(c.median_ci_a.hi, 2) + "]",
+                 "[" + F(c.median_ci_b.lo, 2) + ", " + F(c.median_ci_b.hi, 2) + "]", Html(c.verdict)},
                 true);
   }
   return html + "</table>\n<p>Effect = Wasserstein distance / pooled standard deviation. The KS test "
@@ -254,7 +253,7 @@ std::string HtmlInputs(const Json& inputs) {
 }
 
 // index.html: everything of report.json on one page.
-std::string IndexHtml(const ReportOptions& o, const Inputs& in, const Json& table,
+std::string IndexHtml(const ReportOptions& o, const Inputs& in, const Table1& table,
                       const SceneResult& scene) {
   std::ostringstream html;
   html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>trailpatch report</title>\n"
@@ -312,15 +311,16 @@ ReportResult WriteReport(const std::vector<ReportInput>& human,
   if (!o.Check(&why)) throw Error("report options: " + why);
   MakeDirectories(out_dir);
   const Inputs in = ReadInputs(human, automatic);
-  Json table = BuildTable1(in.man, in.aut, in.drops, o.seed);
-  table["frames"] = in.frames;
-  WriteJsonFile(out_dir + "/table1.json", table);
+  Table1 table = BuildTable1(in.man, in.aut, in.drops, o.seed);
+  table.frames = in.frames;
+  const Json table_json = Table1ToJson(table);
+  WriteJsonFile(out_dir + "/table1.json", table_json);
   WriteFileAtomic(out_dir + "/table1.md", Table1Markdown(table));
   WriteFileAtomic(out_dir + "/table1.csv", Table1Csv(table));
   const Json figures = WriteFigures(in.man, in.aut, out_dir);
   ReportResult result;
   result.scene = Scene(automatic.front(), out_dir, o);
-  WriteJsonFile(out_dir + "/report.json", ReportJson(o, in, table, figures, result.scene));
+  WriteJsonFile(out_dir + "/report.json", ReportJson(o, in, table_json, figures, result.scene));
   WriteFileAtomic(out_dir + "/index.html", IndexHtml(o, in, table, result.scene));
   result.human_patches = in.man[Measure::kKmin].size();
   result.auto_patches = in.aut[Measure::kKmin].size();
