@@ -10,7 +10,7 @@
 
 #include "commands.h"
 #include "trailpatch/patch/fit.h"
-#include "trailpatch/patch/serialize.h"
+#include "trailpatch/io/patch_json.h"
 #include "trailpatch/sensor/point_file.h"
 #include "trailpatch/util/arg_parser.h"
 #include "trailpatch/util/error.h"

@@ -158,7 +158,7 @@ void BM_RecordingThreads(benchmark::State& state) {
   size_t valid = 0;
   for (auto _ : state) {
     AutoRun r = RunAuto(*d.recording, o);
-    valid = r.valid;
+    valid = r.summary.valid;
     benchmark::DoNotOptimize(r.frames);
   }
   state.counters["frames_per_s"] = benchmark::Counter(

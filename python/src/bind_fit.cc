@@ -12,6 +12,7 @@
 #include "bindings.h"
 #include "py_json.h"
 #include "trailpatch/patch/fit.h"
+#include "trailpatch/io/patch_json.h"
 #include "trailpatch/patch/serialize.h"
 #include "trailpatch/pipeline/options.h"
 #include "trailpatch/util/error.h"

@@ -1,6 +1,6 @@
 # Tests of the geometry and patch modules (issue 3).
 trailpatch_add_test(patch_test
-  SRCS so3_test.cc patch_model_test.cc fit_test.cc covariance_test.cc serialize_test.cc
+  SRCS so3_test.cc patch_model_test.cc fit_test.cc covariance_test.cc
        ray_fit_test.cc
   DEPS trailpatch_patch)
 

@@ -2,6 +2,7 @@
 # Above pipeline, annotation, patch, sensor and study's trailpatch_measures; below the rest of
 # study (which writes its files through io; io includes no header of it).
 add_library(trailpatch_io STATIC
+  patch_json.cc
   pipeline_json.cc
   study_json.cc
 )

@@ -138,4 +138,6 @@ size_t ProcessedFrames(const Json& automatic) {
   return n;
 }
 
+ReportInput ReadReportInput(const std::string& path) { return {ReadJsonFile(path), path}; }
+
 }  // namespace trailpatch

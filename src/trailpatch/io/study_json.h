@@ -35,4 +35,11 @@ MeasureSamples AutoSamples(const Json& automatic, const std::string& file, DropC
 // Frames of an auto output that were processed (for "same frames as above").
 size_t ProcessedFrames(const Json& automatic);
 
+// A `human` or `auto` output as the report reads it: the parsed file and its path.
+struct ReportInput {
+  Json json;
+  std::string path;
+};
+ReportInput ReadReportInput(const std::string& path);  // ReadJsonFile's errors.
+
 }  // namespace trailpatch

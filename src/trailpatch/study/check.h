@@ -15,7 +15,6 @@
 #include <string>
 #include <vector>
 
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 

@@ -143,7 +143,7 @@ std::vector<ReportInput> RunHumans(const Config& config, const std::string& out_
     ho.version = version;
     const std::string path = out_dir + "/human/" + e.name + ".json";
     WriteHumanRun(RunHuman(*rec, ann, e.annotations, ho), path);
-    humans.push_back({ReadJsonFile(path), path});
+    humans.push_back(ReadReportInput(path));
   }
   return humans;
 }
@@ -170,7 +170,7 @@ std::vector<ReportInput> RunAutos(const Config& config, const Thresholds& thresh
     WriteAutoRun(r, path);
     result->auto_frames += r.summary.frames_processed;
     result->auto_valid_patches += r.summary.valid;
-    autos.push_back({ReadJsonFile(path), path});
+    autos.push_back(ReadReportInput(path));
   }
   return autos;
 }

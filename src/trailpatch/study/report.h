@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "trailpatch/io/study_json.h"  // ReportInput: a parsed H.json / P.json.
 #include "trailpatch/study/measures.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -23,11 +23,6 @@ struct ReportOptions {
   SceneMode scene = SceneMode::kAuto;
   long long scene_frame = -1;    // Frame of the 3D picture; -1: the one with most valid patches.
   bool Check(std::string* why = nullptr) const;
-};
-
-struct ReportInput {
-  Json json;
-  std::string path;
 };
 
 // The 3D picture: drawn (file, frame, patches drawn by status) or why not.

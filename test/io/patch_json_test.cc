@@ -1,5 +1,5 @@
 // Patch serialisation: JSON round trip and errors naming the field; the paper's 32-byte form.
-#include "trailpatch/patch/serialize.h"
+#include "trailpatch/io/patch_json.h"
 
 #include <gtest/gtest.h>
 
