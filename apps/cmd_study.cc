@@ -5,6 +5,7 @@
 #include "pipeline_args.h"
 #include "recording_options.h"
 #include "trailpatch/annotation/annotation.h"
+#include "trailpatch/io/study_json.h"
 #include "trailpatch/study/experiment.h"
 #include "trailpatch/study/human.h"
 #include "trailpatch/study/measures.h"
@@ -31,15 +32,13 @@ int RunHumanCommand(int argc, char** argv) {
   o.pipeline = PipelineOptionsFrom(args);
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
-  const Json h = RunHuman(*rec, ann, args.Get("annotations"), o);
-  WriteJsonFile(args.Get("out"), h);
-  const Json& s = h["summary"];
-  std::printf("human: %d footsteps, %d patches fitted (%d valid, %d rejected by validation), %d failed\n",
-              s["footsteps"].get<int>(), s["fitted"].get<int>(), s["valid"].get<int>(),
-              s["fitted"].get<int>() - s["valid"].get<int>(), s["failed"].get<int>());
-  for (const auto& f : h["failed"])
-    std::printf("  footstep %d (frame %d): %s\n", f["footstep_id"].get<int>(), f["frame"].get<int>(),
-                f["reason"].get<std::string>().c_str());
+  const HumanRun h = RunHuman(*rec, ann, args.Get("annotations"), o);
+  WriteHumanRun(h, args.Get("out"));
+  const HumanRunSummary& s = h.summary;
+  std::printf("human: %zu footsteps, %zu patches fitted (%zu valid, %zu rejected by validation), %zu failed\n",
+              s.footsteps, s.fitted, s.valid, s.fitted - s.valid, s.failed);
+  for (const HumanFailure& f : h.failed)
+    std::printf("  footstep %d (frame %lld): %s\n", f.footstep_id, f.frame, f.reason.c_str());
   std::printf("human: wrote %s\n", args.Get("out").c_str());
   return 0;
 }
@@ -50,22 +49,22 @@ int RunThresholds(int argc, char** argv) {
   args.AddRequired("out", "thresholds JSON (read by auto --thresholds)");
   if (!args.Parse(argc, argv)) return 0;
   MeasureSamples man;
-  Json sources = Json::array();
+  ThresholdsSource sources;
   for (const std::string& p : args.positionals()) {
     man.Append(HumanSamples(ReadJsonFile(p), p));
-    sources.push_back({{"file", p}, {"content_hash", FileContentHash(p)}});
+    sources.human.push_back({p, FileContentHash(p)});
   }
-  const Json t = BuildThresholdsJson(man, {{"human", sources}});
-  WriteJsonFile(args.Get("out"), t);
-  for (Measure m : kMeasures) {
-    const Json& s = t["statistics"][MeasureKey(m)];
+  const ThresholdsResult t = ComputeThresholds(man, sources);
+  WriteJsonFile(args.Get("out"), ThresholdsToJson(t));
+  for (size_t i = 0; i < kMeasures.size(); ++i) {
+    const Summary& s = t.statistics[i];
     std::printf("%-6s n %4d  min %7.2f  max %7.2f  med %7.2f  avg %7.2f  std %6.2f  (%s)\n",
-                MeasureLabel(m), s["n"].get<int>(), s["min"].get<double>(), s["max"].get<double>(),
-                s["med"].get<double>(), s["avg"].get<double>(), s["std"].get<double>(), MeasureUnit(m));
+                MeasureLabel(kMeasures[i]), static_cast<int>(s.n), s.min, s.max, s.median, s.mean,
+                s.std, MeasureUnit(kMeasures[i]));
   }
   std::printf("thresholds: phi_d %.2f deg, phi_g %.2f deg, kappa_min %.2f 1/m, kappa_max %.2f 1/m -> %s\n",
-              t["don_max_deg"].get<double>(), t["dong_max_deg"].get<double>(), t["kmin_min"].get<double>(),
-              t["kmax_max"].get<double>(), args.Get("out").c_str());
+              t.values.don_max_deg, t.values.dong_max_deg, t.values.kmin_min, t.values.kmax_max,
+              args.Get("out").c_str());
   return 0;
 }
 
@@ -86,17 +85,16 @@ int RunReport(int argc, char** argv) {
   args.AddOption("scene-frame", "frame of the 3D picture (-1: the one with most valid patches)", "-1");
   if (!args.Parse(argc, argv)) return 0;
   std::vector<ReportInput> h, a;
-  for (const std::string& p : Split(args.Get("human"), ',')) h.push_back({ReadJsonFile(p), p});
-  for (const std::string& p : Split(args.Get("auto"), ',')) a.push_back({ReadJsonFile(p), p});
+  for (const std::string& p : Split(args.Get("human"), ',')) h.push_back(ReadReportInput(p));
+  for (const std::string& p : Split(args.Get("auto"), ',')) a.push_back(ReadReportInput(p));
   ReportOptions o;
   o.seed = static_cast<uint64_t>(args.GetInt("seed"));
   o.scene = ParseScene(args.Get("scene"));
   o.scene_frame = args.GetInt("scene-frame");
   o.version = TRAILPATCH_VERSION;
-  const Json r = WriteReport(h, a, args.Get("out"), o);
+  const ReportResult r = WriteReport(h, a, args.Get("out"), o);
   std::printf("%s", ReadFileToString(args.Get("out") + "/table1.md").c_str());
-  if (!r["scene"]["rendered"].get<bool>())
-    std::fprintf(stderr, "report: no 3D picture: %s\n", r["scene"]["why"].get<std::string>().c_str());
+  if (!r.scene.rendered) std::fprintf(stderr, "report: no 3D picture: %s\n", r.scene.why.c_str());
   std::printf("report: %s/index.html\n", args.Get("out").c_str());
   return 0;
 }
@@ -113,15 +111,14 @@ int RunExperimentCommand(int argc, char** argv) {
   o.profile = args.Has("profile") ? args.Get("profile") : "";
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
-  const Json s = RunExperiment(args.positionals()[0], args.Get("out"), o);
+  const ExperimentResult s = RunExperiment(args.positionals()[0], args.Get("out"), o);
   std::printf("%s", ReadFileToString(args.Get("out") + "/report/table1.md").c_str());
-  const Json& w = s["wall_s"];
+  const ExperimentResult::WallTimes& w = s.wall_s;
   std::printf("experiment: %zu human patches, %zu frames, %zu auto patches in %.2f s "
               "(human %.2f, auto %.2f, report %.2f; data %.2f)\n",
-              s["human_patches"].get<size_t>(), s["auto_frames"].get<size_t>(),
-              s["auto_valid_patches"].get<size_t>(), w["total"].get<double>(), w["human"].get<double>(),
-              w["auto"].get<double>(), w["report"].get<double>(), w["data"].get<double>());
-  std::printf("experiment: report at %s\n", s["report"].get<std::string>().c_str());
+              s.human_patches, s.auto_frames, s.auto_valid_patches, w.total, w.human, w.automatic,
+              w.report, w.data);
+  std::printf("experiment: report at %s\n", s.report.c_str());
   return 0;
 }
 

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
-#include "trailpatch/util/json_io.h"
+#include "trailpatch/io/study_json.h"  // ReportInput: a parsed H.json / P.json.
+#include "trailpatch/study/measures.h"
 
 namespace trailpatch {
 
@@ -23,14 +25,25 @@ struct ReportOptions {
   bool Check(std::string* why = nullptr) const;
 };
 
-struct ReportInput {
-  Json json;
-  std::string path;
+// The 3D picture: drawn (file, frame, patches drawn by status) or why not.
+struct SceneResult {
+  bool rendered = false;
+  std::string why;                    // When not rendered.
+  std::string file;                   // "scene.png" when rendered.
+  long long frame = -1;
+  std::map<std::string, int> patches;  // Drawn patches by status name.
+};
+
+struct ReportResult {
+  size_t human_patches = 0, auto_patches = 0;  // Measured patches (auto: valid ones).
+  size_t frames = 0;                           // Auto frames processed.
+  DropCounts dropped;
+  SceneResult scene;
 };
 
 // Writes DIR/{table1.md, table1.csv, table1.json, report.json, fig6_*.png, fig6.png, scene.png,
-// index.html}; returns report.json's content. Several human files may be pooled.
-Json WriteReport(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic,
+// index.html}. Several human files may be pooled.
+ReportResult WriteReport(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic,
                  const std::string& out_dir, const ReportOptions& options);
 
 }  // namespace trailpatch

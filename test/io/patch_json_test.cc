@@ -1,5 +1,5 @@
 // Patch serialisation: JSON round trip and errors naming the field; the paper's 32-byte form.
-#include "trailpatch/patch/serialize.h"
+#include "trailpatch/io/patch_json.h"
 
 #include <gtest/gtest.h>
 
@@ -81,6 +81,7 @@ TEST(PatchSerialize, FitJsonHasTheCliFieldsAndNoNaN) {
   const PatchFit failed = FitPatch(std::vector<Eigen::Vector3d>(3, Eigen::Vector3d(0, 0, 1)), options);
   const Json f = PatchFitToJson(failed, true);
   EXPECT_EQ(f["status"], "too_few_points");
+  EXPECT_EQ(f["solver_exit"], "none");
   EXPECT_EQ(f["solver_exit"], "none");
   EXPECT_EQ(f["kmin"].get<double>(), 0.0);
   EXPECT_EQ(f.dump().find("null"), std::string::npos);
