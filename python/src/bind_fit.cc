@@ -13,7 +13,8 @@
 #include "py_json.h"
 #include "trailpatch/patch/fit.h"
 #include "trailpatch/io/patch_json.h"
-#include "trailpatch/patch/serialize.h"
+#include "trailpatch/patch/fit_option_tables.h"
+#include "trailpatch/util/option_json.h"
 #include "trailpatch/pipeline/options.h"
 #include "trailpatch/util/error.h"
 
@@ -34,7 +35,7 @@ CenterMode CenterFromName(const std::string& where, const std::string& name) {
 FitOptions FitOptionsFromDict(const py::dict& fields) {
   FitOptions o;
   const Json j = ToJson(fields, "");
-  UpdateFitOptionsFromJson(JsonReader(j, "FitOptions"), &o);
+  UpdateOptionsFromJson(JsonReader(j, "FitOptions"), FitOptionsTable(), &o);
   return o;
 }
 
@@ -78,13 +79,13 @@ fit; every field is also an attribute. check() raises trailpatch.Error for inval
             const Json j = ReadJsonFile(path);
             const JsonReader r(j, path);
             FitOptions o;
-            UpdateFitOptionsFromJson(r, &o);
+            UpdateOptionsFromJson(r, FitOptionsTable(), &o);
             std::string why;
             if (!o.Check(&why)) r.Fail(why);
             return o;
           },
           py::arg("path"), "Reads a JSON object with the keys of a pipeline config's \"fit\".")
-      .def("to_dict", [](const FitOptions& o) { return ToPython(FitOptionsToJson(o)); },
+      .def("to_dict", [](const FitOptions& o) { return ToPython(OptionsToJson(o, FitOptionsTable())); },
            "The fields a config's \"fit\" object holds, as a dict.")
       .def(
           "check", [](const FitOptions& o) { CheckOrThrow(o, "FitOptions"); },
@@ -141,7 +142,7 @@ fit; every field is also an attribute. check() raises trailpatch.Error for inval
       .def_readwrite("coverage_min_points_per_cell", &FitOptions::coverage_min_points_per_cell,
                      "Step 9: points that make a cell good.")
       .def("__repr__", [](const FitOptions& o) {
-        return "trailpatch.FitOptions(**" + FitOptionsToJson(o).dump() + ")";
+        return "trailpatch.FitOptions(**" + OptionsToJson(o, FitOptionsTable()).dump() + ")";
       });
 }
 

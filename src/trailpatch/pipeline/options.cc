@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "trailpatch/patch/fit_option_tables.h"
-#include "trailpatch/patch/serialize.h"
 #include "trailpatch/util/option_json.h"
 #include "trailpatch/util/error.h"
 
