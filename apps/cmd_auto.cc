@@ -5,9 +5,9 @@
 #include <string>
 
 #include "commands.h"
-#include "frame_selection.h"
 #include "pipeline_args.h"
 #include "recording_options.h"
+#include "trailpatch/annotation/frame_selection.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/strings.h"

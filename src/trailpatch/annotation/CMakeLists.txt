@@ -3,5 +3,5 @@
 # No GUI toolkit here: the annotator window (gui/) sits on top.
 trailpatch_add_library(trailpatch_annotation
   SRCS annotation.cc validation.cc editor.cc xml.cc import.cc cvat.cc
-       footstep_csv.cc footstep_patch.cc
+       footstep_csv.cc footstep_patch.cc frame_selection.cc
   PUBLIC_DEPS trailpatch_saliency trailpatch_patch trailpatch_sensor trailpatch_util Eigen3::Eigen)

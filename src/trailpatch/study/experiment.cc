@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "trailpatch/annotation/annotation.h"
+#include "trailpatch/annotation/frame_selection.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/study/human.h"
@@ -161,9 +162,7 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
     AutoRunOptions ao;
     ao.pipeline = pipeline;
     ao.thresholds = thresholds;
-    for (const Footstep& s : ann.footsteps) ao.frames.push_back(static_cast<size_t>(s.frame));
-    std::sort(ao.frames.begin(), ao.frames.end());
-    ao.frames.erase(std::unique(ao.frames.begin(), ao.frames.end()), ao.frames.end());
+    ao.frames = FramesOfFootsteps(ann.footsteps);
     ao.threads = threads;
     ao.progress = eo.progress;
     ao.version = eo.version;

@@ -1,4 +1,4 @@
-#include "frame_selection.h"
+#include "trailpatch/annotation/frame_selection.h"
 
 #include <algorithm>
 
@@ -7,6 +7,14 @@
 #include "trailpatch/util/strings.h"
 
 namespace trailpatch {
+namespace {
+
+void SortUnique(std::vector<size_t>* frames) {
+  std::sort(frames->begin(), frames->end());
+  frames->erase(std::unique(frames->begin(), frames->end()), frames->end());
+}
+
+}  // namespace
 
 std::vector<size_t> ParseFrameList(const std::string& spec, size_t n, const std::string& what) {
   std::vector<size_t> out;
@@ -28,8 +36,7 @@ std::vector<size_t> ParseFrameList(const std::string& spec, size_t n, const std:
                   std::to_string(n) + " frames)");
     for (long long i = a; i <= b; ++i) out.push_back(static_cast<size_t>(i));
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  SortUnique(&out);
   return out;
 }
 
@@ -45,8 +52,15 @@ std::vector<size_t> FramesOfAnnotations(const std::string& path, size_t n) {
                                 std::to_string(n) + " frames)");
     out.push_back(static_cast<size_t>(f));
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  SortUnique(&out);
+  return out;
+}
+
+std::vector<size_t> FramesOfFootsteps(const std::vector<Footstep>& footsteps) {
+  std::vector<size_t> out;
+  out.reserve(footsteps.size());
+  for (const Footstep& s : footsteps) out.push_back(static_cast<size_t>(s.frame));
+  SortUnique(&out);
   return out;
 }
 
