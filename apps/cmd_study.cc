@@ -69,13 +69,6 @@ int RunThresholds(int argc, char** argv) {
   return 0;
 }
 
-SceneMode ParseScene(const std::string& s) {
-  if (s == "auto") return SceneMode::kAuto;
-  if (s == "on") return SceneMode::kOn;
-  if (s == "off") return SceneMode::kOff;
-  throw Error("--scene: expected auto, on or off, got '" + s + "'");
-}
-
 int RunReport(int argc, char** argv) {
   ArgParser args("report", "--human H.json[,H2.json] --auto P.json[,P2.json] --out DIR");
   args.AddRequired("human", "human patches (comma-separated list)");
@@ -90,7 +83,8 @@ int RunReport(int argc, char** argv) {
   for (const std::string& p : Split(args.Get("auto"), ',')) a.push_back({ReadJsonFile(p), p});
   ReportOptions o;
   o.seed = static_cast<uint64_t>(args.GetInt("seed"));
-  o.scene = ParseScene(args.Get("scene"));
+  if (!ParseSceneMode(args.Get("scene"), &o.scene))
+    throw Error("--scene: expected auto, on or off, got '" + args.Get("scene") + "'");
   o.scene_frame = args.GetInt("scene-frame");
   o.version = TRAILPATCH_VERSION;
   const Json r = WriteReport(h, a, args.Get("out"), o);

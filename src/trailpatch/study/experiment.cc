@@ -8,6 +8,7 @@
 #include "trailpatch/annotation/annotation.h"
 #include "trailpatch/annotation/frame_selection.h"
 #include "trailpatch/pipeline/auto_run.h"
+#include "trailpatch/report/scene.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/study/human.h"
 #include "trailpatch/study/measures.h"
@@ -87,13 +88,11 @@ Json RunExperiment(const std::string& config_path, const std::string& out_dir,
   ReportOptions ro;
   ro.seed = seed;
   ro.version = eo.version;
-  if (c.Has("scene")) {
-    const std::string s = c["scene"].String();
-    if (s == "auto") ro.scene = SceneMode::kAuto;
-    else if (s == "on") ro.scene = SceneMode::kOn;
-    else if (s == "off") ro.scene = SceneMode::kOff;
-    else c["scene"].Fail("expected auto, on or off");
-  }
+  if (c.Has("scene") && !ParseSceneMode(c["scene"].String(), &ro.scene))
+    c["scene"].Fail("expected auto, on or off");
+  // A scene asked for must be drawn: without a display, fail now, not after all the work.
+  std::string no_display;
+  if (ro.scene == SceneMode::kOn && !SceneRenderingAvailable(&no_display)) throw Error(no_display);
 
   MakeDirectories(out_dir + "/human");
   MakeDirectories(out_dir + "/auto");

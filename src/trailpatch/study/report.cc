@@ -95,6 +95,15 @@ const char* SceneModeName(SceneMode m) {
   return "";
 }
 
+bool ParseSceneMode(const std::string& name, SceneMode* mode) {
+  for (SceneMode m : {SceneMode::kAuto, SceneMode::kOn, SceneMode::kOff}) {
+    if (name != SceneModeName(m)) continue;
+    *mode = m;
+    return true;
+  }
+  return false;
+}
+
 bool ReportOptions::Check(std::string* why) const {
   if (scene_frame < -1) {
     if (why) *why = "scene_frame: expected -1 (the frame with most valid patches) or a frame index, got " +

@@ -14,6 +14,7 @@ namespace trailpatch {
 
 enum class SceneMode { kAuto, kOn, kOff };  // kAuto: render when a display is available.
 const char* SceneModeName(SceneMode m);  // "auto", "on", "off"
+bool ParseSceneMode(const std::string& name, SceneMode* mode);  // False for any other name.
 
 struct ReportOptions {
   uint64_t seed = 1;             // Bootstrap seed.
