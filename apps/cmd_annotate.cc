@@ -3,9 +3,9 @@
 // as one line with exit status 2, before any window opens: a file that fails to parse is never
 // touched, a file made on another recording is refused unless --force.
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
+#include "annotation_args.h"
 #include "commands.h"
 #include "pipeline_args.h"
 #include "recording_options.h"
@@ -52,8 +52,7 @@ int RunAnnotate(int argc, char** argv) {
   }
   const std::string hash = RecordingContentHash(*rec);
   SessionOptions so;
-  so.annotator = args.Get("annotator");
-  if (so.annotator.empty()) so.annotator = std::getenv("USER") ? std::getenv("USER") : "unknown";
+  so.annotator = AnnotatorFrom(args);
   // Throws the parse error (FILE:LINE: field: what) and leaves the file as it is.
   auto session = AnnotationSession::Open(path, rec_path, hash, so);
   if (session->existed() && session->file().recording.content_hash != hash) {
@@ -64,9 +63,7 @@ int RunAnnotate(int argc, char** argv) {
   }
   // Issue 5: loading validates against the recording (frame, pixel, duplicates, and the depth
   // around each footstep as warnings), every message naming the footstep.
-  AnnotationValidationOptions vo;
-  vo.check_depth = !args.Flag("no-depth");
-  vo.threads = static_cast<int>(args.GetInt("threads"));
+  AnnotationValidationOptions vo = ValidationOptionsFrom(args);
   vo.hash_mismatch_is_error = false;
   const AnnotationValidationReport report = ValidateAnnotations(session->file(), *rec, vo);
   for (const ValidationMessage& m : report.messages)
@@ -86,9 +83,7 @@ int RunAnnotate(int argc, char** argv) {
     if (!Trim(s).empty()) o.subjects.emplace_back(Trim(s));
   o.subject = args.Get("subject");
   o.trail = args.Get("trail");
-  const long long pass = args.GetInt("pass");
-  if (pass < 0 || pass > 1000000) ThrowError("", 0, "--pass", "expected 0 .. 1000000");
-  o.pass = static_cast<int>(pass);
+  o.pass = PassFrom(args);
   o.start_frame = args.GetInt("frame");
   o.scale = args.GetDouble("scale");
   o.depth_view = args.Flag("depth");

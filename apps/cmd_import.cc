@@ -7,15 +7,14 @@
 // exit status is 1 (--drop-invalid writes the footsteps without errors). An existing --out is
 // never replaced without --overwrite (and then its previous version is kept as .bak).
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <map>
-#include <set>
 
+#include "annotation_args.h"
 #include "commands.h"
 #include "recording_options.h"
 #include "trailpatch/annotation/cvat.h"
 #include "trailpatch/annotation/footstep_csv.h"
+#include "trailpatch/annotation/import.h"
 #include "trailpatch/annotation/validation.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
@@ -37,56 +36,31 @@ void AddImportOptions(ArgParser* a) {
   AddRecordingOptions(a);
 }
 
-int PassOption(const ArgParser& a) {
-  const long long p = a.GetInt("pass");
-  if (p < 0 || p > 1000000) ThrowError("", 0, "--pass", "expected 0 .. 1000000");
-  return static_cast<int>(p);
-}
-
-// Timestamps, numbering, validation, writing: the same for every importer.
-int FinishImport(const ArgParser& a, const std::string& source, ImportResult imported) {
+// Timestamps, numbering, validation (annotation/import.h), then writing: the same for every
+// importer.
+int FinishImportCommand(const ArgParser& a, const std::string& source, ImportResult imported) {
   const std::string out = a.Get("out");
   if (std::filesystem::exists(out) && !a.Flag("overwrite"))
     ThrowError(out, "exists; --overwrite replaces it (keeping " + out + ".bak)");
   const auto rec = OpenRecording(a.Get("recording"), RecordingOptionsFrom(a));
   for (const std::string& w : imported.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  FillTimestamps(*rec, &imported.footsteps);
-  std::string annotator = a.Get("annotator");
-  if (annotator.empty()) annotator = std::getenv("USER") ? std::getenv("USER") : "unknown";
+  const int skipped = imported.skipped;
+  ImportFinishOptions o;
+  o.annotator = AnnotatorFrom(a);
   const std::string hash = RecordingContentHash(*rec);
-  AnnotationFile file = MakeAnnotationFile(out, *rec, hash, annotator, imported.footsteps, NowUtcIso8601());
-
-  AnnotationValidationOptions vo;
-  vo.check_depth = !a.Flag("no-depth");
-  vo.threads = static_cast<int>(a.GetInt("threads"));
-  const AnnotationValidationReport report = ValidateAnnotations(file, *rec, vo);
-  // Messages name the footstep and where it came from in the input.
-  std::map<int, long> line_of;
-  for (size_t i = 0; i < file.footsteps.size(); ++i)
-    line_of[file.footsteps[i].id] = i < imported.source_lines.size() ? imported.source_lines[i] : 0;
-  for (const ValidationMessage& m : report.messages) {
-    const long line = m.footstep_id > 0 ? line_of[m.footstep_id] : 0;
-    const std::string where = line > 0 ? source + ":" + std::to_string(line) : source;
-    std::fprintf(stderr, "%s\n", m.ToString(where).c_str());
+  o.now_utc = NowUtcIso8601();
+  o.validation = ValidationOptionsFrom(a);
+  o.drop_invalid = a.Flag("drop-invalid");
+  const ImportedAnnotations r = FinishImport(*rec, hash, out, source, std::move(imported), o);
+  for (const std::string& m : r.messages) std::fprintf(stderr, "%s\n", m.c_str());
+  if (!r.writable) {
+    std::fprintf(stderr, "%d errors: nothing written (fix the input, or --drop-invalid)\n", r.report.errors);
+    return 1;
   }
-  int dropped = 0;
-  if (!report.ok()) {
-    if (!a.Flag("drop-invalid")) {
-      std::fprintf(stderr, "%d errors: nothing written (fix the input, or --drop-invalid)\n", report.errors);
-      return 1;
-    }
-    const std::vector<int> bad = report.FootstepsWithErrors();
-    const std::set<int> bad_set(bad.begin(), bad.end());
-    std::vector<Footstep> kept;
-    for (Footstep& f : file.footsteps)
-      if (!bad_set.count(f.id)) kept.push_back(std::move(f));
-    dropped = static_cast<int>(file.footsteps.size() - kept.size());
-    file.footsteps = std::move(kept);
-  }
-  SaveAnnotationFile(out, file);
+  SaveAnnotationFile(out, r.file);
   std::printf("wrote %s: %zu footsteps from %s (%d skipped while reading, %d dropped by validation, %d warnings)\n",
-              out.c_str(), file.footsteps.size(), source.c_str(), imported.skipped, dropped,
-              report.warnings);
+              out.c_str(), r.file.footsteps.size(), source.c_str(), skipped, r.dropped,
+              r.report.warnings);
   return 0;
 }
 
@@ -102,7 +76,7 @@ int RunImportCvat(int argc, char** argv) {
   CvatImportOptions o;
   o.subject = a.Get("subject");
   o.trail = a.Get("trail");
-  o.pass = PassOption(a);
+  o.pass = PassFrom(a);
   o.frame_offset = a.GetInt("frame-offset");
   {
     // The size check needs the recording's image size; opening it twice is cheap (no decoding).
@@ -110,7 +84,7 @@ int RunImportCvat(int argc, char** argv) {
     o.expected_width = rec->intrinsics().width;
     o.expected_height = rec->intrinsics().height;
   }
-  return FinishImport(a, xml, ImportCvatFile(xml, o));
+  return FinishImportCommand(a, xml, ImportCvatFile(xml, o));
 }
 
 int RunImportCsv(int argc, char** argv) {
@@ -123,9 +97,9 @@ int RunImportCsv(int argc, char** argv) {
   CsvImportOptions o;
   o.subject = a.Get("subject");
   o.trail = a.Get("trail");
-  o.pass = PassOption(a);
+  o.pass = PassFrom(a);
   if (!ParseFoot(a.Get("foot"), &o.foot)) ThrowError("", 0, "--foot", "expected left, right or unknown");
-  return FinishImport(a, csv, ImportFootstepCsvFile(csv, o));
+  return FinishImportCommand(a, csv, ImportFootstepCsvFile(csv, o));
 }
 
 int RunExportCsv(int argc, char** argv) {
@@ -153,10 +127,8 @@ int RunValidateAnnotations(int argc, char** argv) {
   const AnnotationFile file = LoadAnnotationFile(in);  // Schema errors: exit 2 with file:line.
   const std::string rec_path = a.Has("recording") ? a.Get("recording") : ResolveRecordingPath(in, file.recording);
   const auto rec = OpenRecording(rec_path, RecordingOptionsFrom(a));
-  AnnotationValidationOptions vo;
-  vo.check_depth = !a.Flag("no-depth");
+  AnnotationValidationOptions vo = ValidationOptionsFrom(a);
   vo.hash_mismatch_is_error = !a.Flag("force");
-  vo.threads = static_cast<int>(a.GetInt("threads"));
   const AnnotationValidationReport report = ValidateAnnotations(file, *rec, vo);
   for (const ValidationMessage& m : report.messages) std::printf("%s\n", m.ToString(in).c_str());
   std::printf("%s: %zu footsteps on %s: %d errors, %d warnings\n", in.c_str(), file.footsteps.size(),

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "trailpatch/annotation/annotation.h"
+#include "trailpatch/annotation/validation.h"
 #include "trailpatch/sensor/recording.h"
 
 namespace trailpatch {
@@ -27,5 +28,31 @@ void FillTimestamps(const Recording& recording, std::vector<Footstep>* footsteps
 AnnotationFile MakeAnnotationFile(const std::string& annotation_path, const Recording& recording,
                                   const std::string& recording_hash, const std::string& annotator,
                                   std::vector<Footstep> footsteps, const std::string& now_utc);
+
+struct ImportFinishOptions {
+  std::string annotator = "unknown";  // Recorded in the file.
+  std::string now_utc;                // ISO-8601 UTC of created / modified (NowUtcIso8601()).
+  AnnotationValidationOptions validation;
+  // With validation errors: false keeps every footstep (the file is then not to be written),
+  // true drops the footsteps that have errors.
+  bool drop_invalid = false;
+};
+
+struct ImportedAnnotations {
+  AnnotationFile file;                  // Ready to save when writable().
+  AnnotationValidationReport report;    // Of every imported footstep (before any drop).
+  // report.messages as text, each naming the footstep's place in the source ("SOURCE:LINE").
+  std::vector<std::string> messages;
+  int dropped = 0;                      // Footsteps dropped for their errors (drop_invalid).
+  // No validation errors, or drop_invalid: `file` may be written. Otherwise nothing is.
+  bool writable = false;
+};
+
+// Timestamps, numbering, validation against `recording` and (drop_invalid) dropping: what every
+// importer's output goes through before it is written to `annotation_path`. `source` names the
+// imported file in the messages.
+ImportedAnnotations FinishImport(const Recording& recording, const std::string& recording_hash,
+                                 const std::string& annotation_path, const std::string& source,
+                                 ImportResult imported, const ImportFinishOptions& options);
 
 }  // namespace trailpatch
