@@ -24,7 +24,7 @@ endforeach()
 
 trailpatch_add_test(annotation_test
   SRCS annotation_file_test.cc editor_test.cc validation_test.cc xml_test.cc import_export_test.cc
-       footstep_patch_test.cc kill9_test.cc
+       footstep_patch_test.cc kill9_test.cc frame_selection_test.cc import_finish_test.cc
   DEPS trailpatch_annotation trailpatch_annotation_test_scene)
 target_compile_definitions(annotation_test PRIVATE
   ANNOTATION_EDIT_DRIVER="$<TARGET_FILE:annotation_edit_driver>")

@@ -21,7 +21,7 @@ std::vector<size_t> ParseFrameList(const std::string& spec, size_t num_frames,
 std::vector<size_t> FramesOfFootsteps(const std::vector<Footstep>& footsteps);
 
 // The distinct frames, ascending, that the footsteps of the annotation file at `path` are on.
-// Reads only each footstep's "frame" (not the whole schema); throws Error "PATH:LINE:
+// Reads only each footstep's "frame" (not the whole schema); throws Error "PATH:
 // footsteps[i].frame: ..." for a frame outside 0 .. num_frames - 1.
 std::vector<size_t> FramesOfAnnotations(const std::string& path, size_t num_frames);
 
