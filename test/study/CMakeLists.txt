@@ -1,5 +1,5 @@
 trailpatch_add_test(study_test
-  SRCS measures_test.cc
+  SRCS measures_test.cc experiment_display_test.cc
   DEPS trailpatch_study)
 
 # End to end on datasets/synth_ci.json through the CLI. The report's scene renders with VTK's
