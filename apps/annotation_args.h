@@ -26,7 +26,12 @@ inline int PassFrom(const ArgParser& a) {
 }
 
 // --no-depth and --threads: whether (and on how many threads) frames are decoded to check the
-// depth around each footstep.
+// depth around each footstep. Each command says in its help when it decodes them.
+inline void AddValidationOptions(ArgParser* a, const char* no_depth_help, const char* threads_help) {
+  a->AddFlag("no-depth", no_depth_help);
+  a->AddOption("threads", threads_help, "0");
+}
+
 inline AnnotationValidationOptions ValidationOptionsFrom(const ArgParser& a) {
   AnnotationValidationOptions vo;
   vo.check_depth = !a.Flag("no-depth");

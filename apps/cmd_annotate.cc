@@ -34,8 +34,8 @@ int RunAnnotate(int argc, char** argv) {
   args.AddOption("scale", "display scale of the recording image (1 = 1:1 pixels)", "1");
   args.AddFlag("depth", "start with the colourised depth instead of RGB (D toggles)");
   args.AddFlag("force", "open a file whose recording content hash differs from REC's");
-  args.AddFlag("no-depth", "do not decode the annotated frames to check the depth at start-up");
-  args.AddOption("threads", "frame decoding threads for the start-up check (0 = all cores)", "0");
+  AddValidationOptions(&args, "do not decode the annotated frames to check the depth at start-up",
+                       "frame decoding threads for the start-up check (0 = all cores)");
   args.AddOption("layout-out", "test hook: JSON file with the image's screen position and state");
   AddPipelineOptions(&args, "pipeline options JSON for the live patch preview (as human's)");
   AddRecordingOptions(&args);

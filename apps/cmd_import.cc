@@ -22,6 +22,8 @@
 namespace trailpatch {
 namespace {
 
+const char kNoDepthHelp[] = "do not decode frames to check the depth around each footstep";
+
 void AddImportOptions(ArgParser* a) {
   a->AddRequired("recording", "the recording the footsteps were annotated on");
   a->AddRequired("out", "annotation file to write");
@@ -31,8 +33,7 @@ void AddImportOptions(ArgParser* a) {
   a->AddOption("pass", "pass when the input gives none", "1");
   a->AddFlag("drop-invalid", "write the footsteps that pass validation, drop (and list) the others");
   a->AddFlag("overwrite", "replace an existing --out (its previous version is kept as .bak)");
-  a->AddFlag("no-depth", "do not decode frames to check the depth around each footstep");
-  a->AddOption("threads", "frame decoding threads for validation (0 = all cores)", "0");
+  AddValidationOptions(a, kNoDepthHelp, "frame decoding threads for validation (0 = all cores)");
   AddRecordingOptions(a);
 }
 
@@ -119,8 +120,7 @@ int RunValidateAnnotations(int argc, char** argv) {
   a.SetPositionals(1, 1, "A.json: an annotation file");
   a.AddOption("recording", "the recording (default: the one the file names)");
   a.AddFlag("force", "a content hash that differs from the recording's is a warning, not an error");
-  a.AddFlag("no-depth", "do not decode frames to check the depth around each footstep");
-  a.AddOption("threads", "frame decoding threads (0 = all cores)", "0");
+  AddValidationOptions(&a, kNoDepthHelp, "frame decoding threads (0 = all cores)");
   AddRecordingOptions(&a);
   if (!a.Parse(argc, argv)) return 0;
   const std::string in = a.positionals()[0];
