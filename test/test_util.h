@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace trailpatch::test {
@@ -18,6 +19,8 @@ std::string ScratchDir(const std::string& name);
 uint64_t BaseSeed();
 // The trailpatch CLI binary (for end-to-end tests).
 std::string CliPath();
+// The message of the trailpatch::Error that `fn` throws; "" when it throws none.
+std::string ErrorOf(const std::function<void()>& fn);
 // Runs a shell command, returns its exit status; stdout+stderr go to *output when given.
 int RunCommand(const std::string& command, std::string* output = nullptr);
 

@@ -2,24 +2,14 @@
 // answers, the order and duplicates rule, and errors that name the option or the file's line.
 #include <gtest/gtest.h>
 
-#include <functional>
-
 #include "test_util.h"
 #include "trailpatch/annotation/frame_selection.h"
 #include "trailpatch/util/atomic_file.h"
-#include "trailpatch/util/error.h"
 
 namespace trailpatch {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 TEST(FrameSelection, ListsAndRangesAreSortedAndUnique) {
   EXPECT_EQ(ParseFrameList("all", 4), (std::vector<size_t>{0, 1, 2, 3}));

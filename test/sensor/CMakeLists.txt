@@ -3,7 +3,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus segmentation)
 trailpatch_add_test(sensor_test
   SRCS imu_test.cc canonical_format_test.cc ground_plane_test.cc content_hash_test.cc
     attitude_filter_test.cc convert_test.cc
-  DEPS trailpatch_sensor)
+  DEPS trailpatch_sensor trailpatch_annotation_test_scene)
 target_include_directories(sensor_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(sensor_test PRIVATE ${PCL_LIBRARIES})
 

@@ -1,56 +1,31 @@
-// sensor/convert.h without the CLI: the canonical conversion is a lossless copy of integer depth,
-// skips and reports bad frames without leaving a hole, does not depend on the thread count, and
-// fails naming the source when nothing decodes; the bag conversion's time base and its file.
+// sensor/convert.h without the CLI: the canonical conversion is a lossless copy of integer depth
+// (and RGB), skips and reports bad frames without leaving a hole, does not depend on the thread
+// count, and fails naming the source when nothing decodes; the bag conversion's time base and its
+// file.
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <functional>
 
+#include "test_scene.h"
 #include "test_util.h"
 #include "trailpatch/sensor/canonical_format.h"
 #include "trailpatch/sensor/convert.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/atomic_file.h"
-#include "trailpatch/util/error.h"
 #include "trailpatch/util/json_io.h"
-#include "trailpatch/util/random.h"
 
 namespace trailpatch {
 namespace {
 
-// A 64x48 recording of `frames` frames (mm depth on the left half) with IMU samples from
-// `imu_start_s` at 100 Hz.
-std::string WriteSmallRecording(const std::string& name, int frames, double imu_start_s = 0.0) {
-  const std::string dir = test::ScratchDir(name);
-  CanonicalRecordingMeta meta;
-  meta.sensor = "convert-test";
-  meta.intrinsics.width = 64;
-  meta.intrinsics.height = 48;
-  meta.intrinsics.fx = meta.intrinsics.fy = 52.5;
-  meta.intrinsics.cx = 32;
-  meta.intrinsics.cy = 24;
-  CanonicalWriter w(dir, meta);
-  Rng rng(11);
-  for (int i = 0; i < frames; ++i) {
-    RawDepthImage d(64, 48, 0);
-    for (int v = 0; v < 48; ++v)
-      for (int u = 0; u < 32; ++u) d(u, v) = static_cast<uint16_t>(1000 + rng.Below(100));
-    w.WriteFrame(i, i / 30.0, d, nullptr);
-  }
-  std::vector<ImuSample> imu;
-  for (int k = 0; k < frames * 4; ++k) {
-    ImuSample s;
-    s.t_s = imu_start_s + k * 0.01;
-    s.has_accel = true;
-    s.accel_mps2 = Eigen::Vector3d(0, -9.81, 0);
-    imu.push_back(s);
-  }
-  w.Finish(imu);
+// The annotation tests' analytic scene (mm depth, RGB, IMU orientation), 64x48, `frames` frames.
+std::string WriteSceneRecording(const std::string& name, int frames) {
+  const std::string dir = test::ScratchDir(name) + "/rec";
+  test::WriteTestRecording(test::MakeScene(64, 48, frames), dir);
   return dir;
 }
 
 TEST(ConvertToCanonical, IntegerDepthIsCopiedLosslessly) {
-  const std::string in = WriteSmallRecording("convert_lossless_in", 3);
+  const std::string in = WriteSceneRecording("convert_lossless_in", 3);
   const std::string out = test::ScratchDir("convert_lossless_out");
   const auto a = OpenRecording(in);
   const CanonicalConvertSummary s = ConvertToCanonical(*a, in, out, CanonicalConvertOptions());
@@ -63,7 +38,9 @@ TEST(ConvertToCanonical, IntegerDepthIsCopiedLosslessly) {
   const auto b = OpenRecording(out);
   ASSERT_EQ(b->size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(a->Read(i).depth_raw.data, b->Read(i).depth_raw.data);
+    const Frame fa = a->Read(i), fb = b->Read(i);
+    EXPECT_EQ(fa.depth_raw.data, fb.depth_raw.data);
+    EXPECT_EQ(fa.rgb.data, fb.rgb.data);
     EXPECT_EQ(a->entry(i).timestamp_s, b->entry(i).timestamp_s);
   }
   EXPECT_EQ(a->imu().size(), b->imu().size());
@@ -75,7 +52,7 @@ TEST(ConvertToCanonical, IntegerDepthIsCopiedLosslessly) {
 }
 
 TEST(ConvertToCanonical, BadFramesAreReportedAndTheRestRenumberedOnAnyThreadCount) {
-  const std::string in = WriteSmallRecording("convert_bad_in", 5);
+  const std::string in = WriteSceneRecording("convert_bad_in", 5);
   WriteFileAtomic(in + "/depth/000001.png", "garbage");
   const auto rec = OpenRecording(in);
   std::string frames_csv;
@@ -104,27 +81,34 @@ TEST(ConvertToCanonical, BadFramesAreReportedAndTheRestRenumberedOnAnyThreadCoun
 }
 
 TEST(ConvertToCanonical, NothingDecodableIsAnErrorNamingTheSource) {
-  const std::string in = WriteSmallRecording("convert_none_in", 2);
+  const std::string in = WriteSceneRecording("convert_none_in", 2);
   for (const char* f : {"/depth/000000.png", "/depth/000001.png"}) WriteFileAtomic(in + f, "x");
   const auto rec = OpenRecording(in);
   const std::string out = test::ScratchDir("convert_none_out");
-  std::string what;
-  try {
-    ConvertToCanonical(*rec, in, out, CanonicalConvertOptions());
-  } catch (const Error& e) {
-    what = e.what();
-  }
-  EXPECT_EQ(what, in + ": no frame could be decoded; nothing written");
+  EXPECT_EQ(test::ErrorOf([&] { ConvertToCanonical(*rec, in, out, CanonicalConvertOptions()); }),
+            in + ": no frame could be decoded; nothing written");
   EXPECT_FALSE(std::filesystem::exists(out + "/recording.json"));
 }
 
 TEST(AutoRosbagTimeBase, SmallestWholeSecondKeepingEverySampleAtOrAboveZero) {
-  EXPECT_EQ(AutoRosbagTimeBase(*OpenRecording(WriteSmallRecording("timebase_zero", 2))), 0.0);
-  EXPECT_EQ(AutoRosbagTimeBase(*OpenRecording(WriteSmallRecording("timebase_neg", 2, -1.2))), 2.0);
+  // Frames from t = 1000 s: nothing below 0.
+  EXPECT_EQ(AutoRosbagTimeBase(*OpenRecording(WriteSceneRecording("timebase_zero", 2))), 0.0);
+  // IMU time 0.3 s with the IMU 2.5 s ahead of the depth: -2.2 s in the depth clock.
+  const std::string dir = test::ScratchDir("timebase_offset");
+  CanonicalRecordingMeta meta;
+  meta.imu_time_offset_s = 2.5;
+  CanonicalWriter w(dir, meta);
+  w.WriteFrame(0, 0.0, RawDepthImage(640, 480, 1000), nullptr);
+  ImuSample s;
+  s.t_s = 0.3;
+  s.has_accel = true;
+  s.accel_mps2 = Eigen::Vector3d(0, -9.81, 0);
+  w.Finish({s});
+  EXPECT_EQ(AutoRosbagTimeBase(*OpenRecording(dir)), 3.0);
 }
 
 TEST(ConvertToRosbag, WritesACompleteBagAndNoTemporaryFile) {
-  const std::string in = WriteSmallRecording("convert_bag_in", 3);
+  const std::string in = WriteSceneRecording("convert_bag_in", 3);
   const std::string dir = test::ScratchDir("convert_bag_out");
   const auto rec = OpenRecording(in);
   std::vector<std::string> skipped;

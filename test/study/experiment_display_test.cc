@@ -10,7 +10,6 @@
 #include "trailpatch/study/experiment.h"
 #include "trailpatch/study/report.h"
 #include "trailpatch/util/atomic_file.h"
-#include "trailpatch/util/error.h"
 
 namespace trailpatch {
 namespace {
@@ -37,12 +36,7 @@ TEST(Experiment, SceneOnWithoutADisplayFailsBeforeAnyWork) {
   const std::string out = dir + "/out";
   ExperimentOptions o;
   o.progress = false;
-  std::string what;
-  try {
-    RunExperiment(config, out, o);
-  } catch (const Error& e) {
-    what = e.what();
-  }
+  const std::string what = test::ErrorOf([&] { RunExperiment(config, out, o); });
   EXPECT_NE(what.find("cannot open a display"), std::string::npos) << what;
   EXPECT_NE(what.find("DISPLAY=unset"), std::string::npos) << what;
   // Nothing was generated or computed: not even the output folder exists.
