@@ -6,5 +6,6 @@
 trailpatch_add_library(trailpatch_annotation
   SRCS annotation.cc validation.cc editor.cc xml.cc import.cc cvat.cc
        footstep_csv.cc footstep_patch.cc preview_cache.cc video_sync.cc annotator_controller.cc
+       frame_selection.cc
   PUBLIC_DEPS trailpatch_pipeline trailpatch_saliency trailpatch_patch trailpatch_sensor trailpatch_util
               Eigen3::Eigen)

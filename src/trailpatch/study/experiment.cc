@@ -6,9 +6,11 @@
 #include <filesystem>
 
 #include "trailpatch/annotation/annotation.h"
+#include "trailpatch/annotation/frame_selection.h"
 #include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/io/study_json.h"
 #include "trailpatch/pipeline/auto_run.h"
+#include "trailpatch/report/scene.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/study/human.h"
 #include "trailpatch/study/measures.h"
@@ -92,13 +94,11 @@ void ReadOptions(const JsonReader& c, const ExperimentOptions& eo, Config* confi
   ReportOptions ro;
   ro.seed = seed;
   ro.version = eo.version;
-  if (c.Has("scene")) {
-    const std::string s = c["scene"].String();
-    if (s == "auto") ro.scene = SceneMode::kAuto;
-    else if (s == "on") ro.scene = SceneMode::kOn;
-    else if (s == "off") ro.scene = SceneMode::kOff;
-    else c["scene"].Fail("expected auto, on or off");
-  }
+  if (c.Has("scene") && !ParseSceneMode(c["scene"].String(), &ro.scene))
+    c["scene"].Fail("expected auto, on or off");
+  // A scene asked for must be drawn: without a display, fail now, not after all the work.
+  std::string no_display;
+  if (ro.scene == SceneMode::kOn && !SceneRenderingAvailable(&no_display)) throw Error(no_display);
   config->report = ro;
 }
 
@@ -159,9 +159,7 @@ std::vector<ReportInput> RunAutos(const Config& config, const Thresholds& thresh
     AutoRunOptions ao;
     ao.pipeline = config.pipeline;
     ao.thresholds = thresholds;
-    for (const Footstep& s : ann.footsteps) ao.frames.push_back(static_cast<size_t>(s.frame));
-    std::sort(ao.frames.begin(), ao.frames.end());
-    ao.frames.erase(std::unique(ao.frames.begin(), ao.frames.end()), ao.frames.end());
+    ao.frames = FramesOfFootsteps(ann.footsteps);
     ao.threads = config.threads;
     ao.progress = eo.progress;
     ao.version = eo.version;
