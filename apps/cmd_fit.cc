@@ -9,9 +9,9 @@
 #include <string>
 
 #include "commands.h"
+#include "trailpatch/codec/point_file.h"
 #include "trailpatch/patch/fit.h"
 #include "trailpatch/patch/serialize.h"
-#include "trailpatch/sensor/point_file.h"
 #include "trailpatch/util/arg_parser.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/json_io.h"

@@ -1,5 +1,6 @@
 # Modules bottom-up; each may depend only on the ones above it in this list.
 add_subdirectory(util)
+add_subdirectory(codec)
 add_subdirectory(geometry)
 add_subdirectory(sensor)
 add_subdirectory(saliency)

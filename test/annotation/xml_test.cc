@@ -5,7 +5,7 @@
 #include <functional>
 
 #include "test_util.h"
-#include "trailpatch/annotation/xml.h"
+#include "trailpatch/codec/xml.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/random.h"
 

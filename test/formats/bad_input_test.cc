@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "formats_test_util.h"
-#include "trailpatch/sensor/image_codec.h"
+#include "trailpatch/codec/image_codec.h"
 #include "trailpatch/sensor/pclzf.h"
 #include "trailpatch/sensor/recording.h"
 

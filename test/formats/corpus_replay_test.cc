@@ -9,9 +9,9 @@
 
 #include "formats_test_util.h"
 #include "fuzz_targets.h"
+#include "trailpatch/codec/png_codec.h"
 #include "trailpatch/sensor/pcd.h"
 #include "trailpatch/sensor/pclzf.h"
-#include "trailpatch/sensor/png_codec.h"
 
 namespace trailpatch {
 namespace {

@@ -10,7 +10,7 @@
 #include <filesystem>
 
 #include "formats_test_util.h"
-#include "trailpatch/sensor/image_codec.h"
+#include "trailpatch/codec/image_codec.h"
 #include "trailpatch/sensor/organized_cloud.h"
 #include "trailpatch/sensor/pcd.h"
 #include "trailpatch/sensor/pclzf.h"

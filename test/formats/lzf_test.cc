@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "formats_test_util.h"
-#include "trailpatch/sensor/lzf.h"
+#include "trailpatch/codec/lzf.h"
 #include "trailpatch/util/random.h"
 
 namespace trailpatch {

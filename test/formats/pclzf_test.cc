@@ -125,8 +125,9 @@ TEST(Pclzf, CalibrationXml) {
                      "expected a number, got '5x0.4'");
   EXPECT_ERROR_NAMES((void)ParsePclzfCalibration("<rgb></rgb>", "f.xml"), "f.xml",
                      "missing tag <depth>");
-  EXPECT_ERROR_NAMES((void)ParsePclzfCalibration("<depth><focal_length_x>1", "f.xml"), "f.xml",
-                     "<depth> is not closed");
+  // Malformed XML is the one XML reader's error (codec/xml.h), naming the unclosed element.
+  EXPECT_ERROR_NAMES((void)ParsePclzfCalibration("<depth><focal_length_x>1", "f.xml"), "f.xml:1: XML",
+                     "<focal_length_x> (line 1) is not closed");
   std::string negative = xml;
   negative.replace(negative.find("570.3"), 5, "-57.3");
   EXPECT_ERROR_NAMES((void)ParsePclzfCalibration(negative, "f.xml"), "depth.focal_length_x",

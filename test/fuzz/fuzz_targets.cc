@@ -9,11 +9,11 @@
 
 #include <zlib.h>
 
+#include "trailpatch/codec/lzf.h"
+#include "trailpatch/codec/png_codec.h"
 #include "trailpatch/sensor/intrinsics.h"
-#include "trailpatch/sensor/lzf.h"
 #include "trailpatch/sensor/pcd.h"
 #include "trailpatch/sensor/pclzf.h"
-#include "trailpatch/sensor/png_codec.h"
 #include "trailpatch/sensor/tum.h"
 #include "trailpatch/util/csv.h"
 #include "trailpatch/util/error.h"

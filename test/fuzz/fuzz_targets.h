@@ -31,7 +31,7 @@ void FuzzTumText(const uint8_t* data, size_t size);
 void FuzzCsv(const uint8_t* data, size_t size);
 // util/json_io.h ParseJson, JsonReader and Intrinsics::FromJson.
 void FuzzJson(const uint8_t* data, size_t size);
-// sensor/png_codec.h: header, 16-bit depth and 8-bit colour decoders (CRC checks on and off),
+// codec/png_codec.h: header, 16-bit depth and 8-bit colour decoders (CRC checks on and off),
 // checked against a byte-by-byte reference decoder (zlib uncompress + the spec's filters), and
 // re-encoded.
 void FuzzPng(const uint8_t* data, size_t size);

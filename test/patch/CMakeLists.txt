@@ -16,7 +16,7 @@ trailpatch_add_test(patch_ceres_test
   SRCS ceres_reference_test.cc
   DEPS trailpatch_patch Ceres::ceres)
 
-# `trailpatch fit` end to end, and the point-file reader it uses (sensor/point_file.h).
+# `trailpatch fit` end to end, and the point-file reader it uses (codec/point_file.h).
 trailpatch_add_test(cli_fit_test
   SRCS cli_fit_test.cc
   DEPS trailpatch_patch trailpatch_sensor)

@@ -12,9 +12,9 @@
 #include "formats_test_util.h"
 #include "png_test_util.h"
 #include "test_util.h"
-#include "trailpatch/sensor/image_codec.h"
+#include "trailpatch/codec/image_codec.h"
+#include "trailpatch/codec/png_codec.h"
 #include "trailpatch/sensor/pclzf.h"
-#include "trailpatch/sensor/png_codec.h"
 
 namespace trailpatch {
 namespace {

@@ -8,7 +8,7 @@
 #include "formats_test_util.h"
 #include "png_test_util.h"
 #include "test_util.h"
-#include "trailpatch/sensor/png_codec.h"
+#include "trailpatch/codec/png_codec.h"
 
 namespace trailpatch {
 namespace {

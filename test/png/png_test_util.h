@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/util/random.h"
 
 namespace trailpatch::test {

@@ -12,9 +12,9 @@
 
 #include "report_test_util.h"
 #include "test_util.h"
+#include "trailpatch/codec/png_codec.h"
 #include "trailpatch/report/figures.h"
 #include "trailpatch/report/scene.h"
-#include "trailpatch/sensor/png_codec.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
 

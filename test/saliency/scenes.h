@@ -13,7 +13,7 @@
 #include <functional>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/sensor/organized_cloud.h"
 #include "trailpatch/util/random.h"

@@ -5,8 +5,8 @@
 #include <fstream>
 
 #include "test_util.h"
+#include "trailpatch/codec/image_codec.h"
 #include "trailpatch/sensor/canonical_format.h"
-#include "trailpatch/sensor/image_codec.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/random.h"

@@ -7,7 +7,7 @@
 #include <numeric>
 #include <set>
 
-#include "trailpatch/annotation/xml.h"
+#include "trailpatch/codec/xml.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/strings.h"

@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "trailpatch/sensor/png_codec.h"
+#include "trailpatch/codec/png_codec.h"
 #include "trailpatch/stats/statistics.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/strings.h"

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "trailpatch/codec/image.h"
 #include "trailpatch/patch/patch.h"
-#include "trailpatch/sensor/image.h"
 #include "trailpatch/sensor/organized_cloud.h"
 
 namespace trailpatch {

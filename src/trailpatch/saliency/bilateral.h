@@ -24,7 +24,7 @@
 
 #include <string>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 
 namespace trailpatch {
 

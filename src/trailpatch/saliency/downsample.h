@@ -18,7 +18,7 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 
 namespace trailpatch {

@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/sensor/organized_cloud.h"
 

@@ -5,9 +5,9 @@
 
 #include <string>
 
+#include "trailpatch/codec/image.h"
 #include "trailpatch/saliency/bilateral.h"
 #include "trailpatch/saliency/downsample.h"
-#include "trailpatch/sensor/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/sensor/organized_cloud.h"
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "trailpatch/sensor/image_codec.h"
+#include "trailpatch/codec/image_codec.h"
 #include "trailpatch/sensor/organized_cloud.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/util/csv.h"

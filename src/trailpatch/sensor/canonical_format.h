@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/imu.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/util/json_io.h"

@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 
 namespace trailpatch {

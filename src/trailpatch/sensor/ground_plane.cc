@@ -25,60 +25,79 @@ bool GroundPlaneOptions::Check(std::string* why) const {
   return true;
 }
 
-GroundPlaneResult EstimateGroundPlane(const DepthImage& depth, const Intrinsics& k,
-                                      const GroundPlaneOptions& o) {
-  GroundPlaneResult r;
+namespace {
+
+// A plane n.p + d = 0 with the camera (origin) on its positive side: n points "up".
+struct Plane {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  double d = 0;
+};
+
+void OrientTowardsCamera(Eigen::Vector3d* n, double* d) {
+  if (*d < 0) {
+    *n = -*n;
+    *d = -*d;
+  }
+}
+
+int CountInliers(const std::vector<Eigen::Vector3d>& pts, const Plane& plane, double threshold_m) {
+  int count = 0;
+  for (const auto& p : pts) count += std::abs(plane.n.dot(p) + plane.d) < threshold_m;
+  return count;
+}
+
+// The valid depth pixels on a stride_px grid, back-projected.
+std::vector<Eigen::Vector3d> SamplePoints(const DepthImage& depth, const Intrinsics& k,
+                                          int stride_px) {
   std::vector<Eigen::Vector3d> pts;
-  pts.reserve(depth.size() / (o.stride_px * o.stride_px) + 1);
-  for (int v = 0; v < depth.height; v += o.stride_px)
-    for (int u = 0; u < depth.width; u += o.stride_px) {
+  pts.reserve(depth.size() / (stride_px * stride_px) + 1);
+  for (int v = 0; v < depth.height; v += stride_px)
+    for (int u = 0; u < depth.width; u += stride_px) {
       const float z = depth(u, v);
       if (std::isfinite(z) && z > 0) pts.push_back(k.Backproject(u, v, z).cast<double>());
     }
-  if (pts.size() < 50) {
-    r.note = "too few valid depth pixels for a ground plane (" + std::to_string(pts.size()) + ")";
-    return r;
-  }
+  return pts;
+}
+
+// RANSAC over planes through three random points whose normal is within
+// max_angle_from_prior_deg of the prior up direction. *inliers = 0 when none is.
+Plane RansacPlane(const std::vector<Eigen::Vector3d>& pts, const GroundPlaneOptions& o,
+                  int* inliers) {
   const Eigen::Vector3d prior = o.prior_up_in_cam.normalized();
   const double cos_max = std::cos(o.max_angle_from_prior_deg * M_PI / 180.0);
   Rng rng(o.seed, 0x6d6f6e64ull);
   int best = 0;
-  Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
-  double best_d = 0;
+  Plane best_plane;
   const size_t n = pts.size();
   for (int it = 0; it < o.iterations; ++it) {
     const Eigen::Vector3d& a = pts[rng.Below(n)];
     const Eigen::Vector3d& b = pts[rng.Below(n)];
     const Eigen::Vector3d& c = pts[rng.Below(n)];
-    Eigen::Vector3d nn = (b - a).cross(c - a);
-    const double len = nn.norm();
+    Plane plane;
+    plane.n = (b - a).cross(c - a);
+    const double len = plane.n.norm();
     if (len < 1e-9) continue;
-    nn /= len;
-    double d = -nn.dot(a);
-    if (d < 0) {  // Orient so the camera (origin) is on the positive side: normal points "up".
-      nn = -nn;
-      d = -d;
-    }
-    if (nn.dot(prior) < cos_max) continue;
-    int count = 0;
-    for (const auto& p : pts) count += std::abs(nn.dot(p) + d) < o.inlier_threshold_m;
+    plane.n /= len;
+    plane.d = -plane.n.dot(a);
+    OrientTowardsCamera(&plane.n, &plane.d);
+    if (plane.n.dot(prior) < cos_max) continue;
+    const int count = CountInliers(pts, plane, o.inlier_threshold_m);
     if (count > best) {
       best = count;
-      best_n = nn;
-      best_d = d;
+      best_plane = plane;
     }
   }
-  if (best == 0) {
-    r.note = "no plane facing the camera within " + std::to_string(o.max_angle_from_prior_deg) +
-             " deg of the expected up direction";
-    return r;
-  }
-  // Least-squares refit on the inliers (PCA), twice, to settle the inlier set.
+  *inliers = best;
+  return best_plane;
+}
+
+// Least-squares refit on the inliers (PCA), twice, to settle the inlier set.
+Plane RefinePlane(const std::vector<Eigen::Vector3d>& pts, Plane best, double threshold_m) {
   for (int refine = 0; refine < 2; ++refine) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     int m = 0;
     for (const auto& p : pts)
-      if (std::abs(best_n.dot(p) + best_d) < o.inlier_threshold_m) {
+      if (std::abs(best.n.dot(p) + best.d) < threshold_m) {
         mean += p;
         ++m;
       }
@@ -86,24 +105,40 @@ GroundPlaneResult EstimateGroundPlane(const DepthImage& depth, const Intrinsics&
     mean /= m;
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (const auto& p : pts)
-      if (std::abs(best_n.dot(p) + best_d) < o.inlier_threshold_m)
-        cov += (p - mean) * (p - mean).transpose();
+      if (std::abs(best.n.dot(p) + best.d) < threshold_m) cov += (p - mean) * (p - mean).transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
     Eigen::Vector3d nn = es.eigenvectors().col(0);
     double d = -nn.dot(mean);
-    if (d < 0) {
-      nn = -nn;
-      d = -d;
-    }
-    best_n = nn;
-    best_d = d;
+    OrientTowardsCamera(&nn, &d);
+    best.n = nn;
+    best.d = d;
   }
-  best = 0;
-  for (const auto& p : pts) best += std::abs(best_n.dot(p) + best_d) < o.inlier_threshold_m;
-  r.inliers = best;
-  r.inlier_fraction = static_cast<double>(best) / static_cast<double>(n);
-  r.up_normal = best_n;
-  r.offset_m = best_d;
+  return best;
+}
+
+}  // namespace
+
+GroundPlaneResult EstimateGroundPlane(const DepthImage& depth, const Intrinsics& k,
+                                      const GroundPlaneOptions& o) {
+  GroundPlaneResult r;
+  const std::vector<Eigen::Vector3d> pts = SamplePoints(depth, k, o.stride_px);
+  if (pts.size() < 50) {
+    r.note = "too few valid depth pixels for a ground plane (" + std::to_string(pts.size()) + ")";
+    return r;
+  }
+  int ransac_inliers = 0;
+  const Plane ransac = RansacPlane(pts, o, &ransac_inliers);
+  if (ransac_inliers == 0) {
+    r.note = "no plane facing the camera within " + std::to_string(o.max_angle_from_prior_deg) +
+             " deg of the expected up direction";
+    return r;
+  }
+  const Plane plane = RefinePlane(pts, ransac, o.inlier_threshold_m);
+  const int inliers = CountInliers(pts, plane, o.inlier_threshold_m);
+  r.inliers = inliers;
+  r.inlier_fraction = static_cast<double>(inliers) / static_cast<double>(pts.size());
+  r.up_normal = plane.n;
+  r.offset_m = plane.d;
   if (r.inlier_fraction < o.min_inlier_fraction) {
     r.note = "dominant plane holds only " + std::to_string(int(100 * r.inlier_fraction)) +
              "% of the valid points (need " + std::to_string(int(100 * o.min_inlier_fraction)) + "%)";

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 
 namespace trailpatch {

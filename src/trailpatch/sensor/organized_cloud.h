@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 
 namespace trailpatch {

@@ -36,6 +36,16 @@ double Recording::frame_rate_hz() const {
   return d > 0 ? static_cast<double>(frames_.size() - 1) / d : 0.0;
 }
 
+const FrameEntry& Recording::BeginFrame(size_t i, Frame* frame) const {
+  const FrameEntry& e = frames_.at(i);
+  frame->index = i;
+  frame->timestamp_s = e.timestamp_s;
+  frame->depth_file = e.depth_file;
+  frame->rgb_file = e.rgb_file;
+  frame->intrinsics = intrinsics_;
+  return e;
+}
+
 void Recording::ValidateEntries(const std::string& index_file) const {
   for (size_t i = 0; i < frames_.size(); ++i) {
     if (!std::isfinite(frames_[i].timestamp_s))

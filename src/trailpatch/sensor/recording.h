@@ -95,6 +95,9 @@ class Recording {
  protected:
   // Checks the entries: timestamps strictly increasing. Call at the end of a subclass constructor.
   void ValidateEntries(const std::string& index_file) const;
+  // The start of every Decode(i): frame i's index, time and file names and the recording's
+  // intrinsics (a format with per-frame intrinsics overwrites them). Returns entry i.
+  const FrameEntry& BeginFrame(size_t i, Frame* frame) const;
 
   std::string path_;
   RecordingOptions options_;

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/imu.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/sensor/recording.h"

@@ -18,7 +18,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -28,6 +27,7 @@
 
 #include "trailpatch/sensor/organized_cloud.h"
 #include "trailpatch/sensor/rosbag.h"
+#include "trailpatch/sensor/rosbag_topics.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/hash.h"
 #include "trailpatch/util/strings.h"
@@ -37,184 +37,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool IsDepthEncoding(const std::string& e) { return e == "16UC1" || e == "32FC1" || e == "mono16"; }
-bool IsColourEncoding(const std::string& e) {
-  return e == "rgb8" || e == "bgr8" || e == "rgba8" || e == "bgra8";
-}
-int BytesPerPixel(const std::string& e) {
-  if (e == "16UC1" || e == "mono16") return 2;
-  if (e == "32FC1") return 4;
-  if (e == "rgb8" || e == "bgr8") return 3;
-  if (e == "rgba8" || e == "bgra8") return 4;
-  return 0;
-}
-
-// RealSense Viewer stream topics: /device_D/sensor_S/<Stream>_I/<kind>/...
-const std::regex kViewerStream(R"(^(/device_\d+/sensor_\d+)/([A-Za-z]+)_(\d+)/.*$)");
-
-std::string Namespace(const std::string& topic) {
-  const size_t slash = topic.rfind('/');
-  return slash == std::string::npos ? std::string() : topic.substr(0, slash);
-}
-
-bool HasTopic(const std::vector<BagTopicInfo>& topics, const std::string& name,
-              const BagTopicInfo** found = nullptr) {
-  for (const BagTopicInfo& t : topics)
-    if (t.name == name) {
-      if (found) *found = &t;
-      return true;
-    }
-  return false;
-}
-
-std::string ListTopics(const std::vector<BagTopicInfo>& topics) {
-  std::string s;
-  for (const BagTopicInfo& t : topics) {
-    if (!s.empty()) s += ", ";
-    s += t.name + " (" + t.type + (t.encoding.empty() ? "" : " " + t.encoding) + ")";
-  }
-  return s.empty() ? "none" : s;
-}
-
-// The Depth_Units option of a Viewer Depth stream's sensor, or "".
-std::string DepthUnitsTopic(const std::vector<BagTopicInfo>& topics, const BagTopicInfo& t) {
-  std::smatch m;
-  if (!std::regex_match(t.name, m, kViewerStream) || m[2] != "Depth") return "";
-  const std::string units = std::string(m[1]) + "/option/Depth_Units/value";
-  return HasTopic(topics, units) ? units : "";
-}
-
-bool UsableDepth(const std::vector<BagTopicInfo>& topics, const BagTopicInfo& t) {
-  if (t.type != "sensor_msgs/Image" || !IsDepthEncoding(t.encoding)) return false;
-  return t.encoding != "mono16" || !DepthUnitsTopic(topics, t).empty();
-}
-
-}  // namespace
-
-BagTopicChoice ChooseBagTopics(const std::vector<BagTopicInfo>& topics,
-                               const RecordingOptions& options, const std::string& file) {
-  BagTopicChoice c;
-  std::vector<const BagTopicInfo*> sorted;
-  for (const BagTopicInfo& t : topics) sorted.push_back(&t);
-  std::sort(sorted.begin(), sorted.end(),
-            [](const BagTopicInfo* a, const BagTopicInfo* b) { return a->name < b->name; });
-  auto registered = [](const std::string& n) {
-    return n.find("aligned_depth") != std::string::npos ||
-           n.find("depth_registered") != std::string::npos;
-  };
-  // Depth: registered to colour first, then by name.
-  for (int pass = 0; pass < 2; ++pass)
-    for (const BagTopicInfo* t : sorted)
-      if (UsableDepth(topics, *t) && registered(t->name) == (pass == 0))
-        c.depth_candidates.push_back(t->name);
-  if (!options.depth_topic.empty()) {
-    const BagTopicInfo* t = nullptr;
-    if (!HasTopic(topics, options.depth_topic, &t))
-      ThrowError(file, 0, "--depth-topic", "no topic " + options.depth_topic + " in the bag (it has " +
-                                               ListTopics(topics) + ")");
-    if (!UsableDepth(topics, *t))
-      ThrowError(file, 0, "--depth-topic",
-                 options.depth_topic + " is " + t->type + " " + t->encoding +
-                     ", expected a sensor_msgs/Image with encoding 16UC1, 32FC1 or (RealSense "
-                     "Viewer, with a Depth_Units option) mono16");
-    c.depth = options.depth_topic;
-  } else if (!c.depth_candidates.empty()) {
-    c.depth = c.depth_candidates.front();
-  } else {
-    ThrowError(file, "no usable depth topic (a sensor_msgs/Image with encoding 16UC1, 32FC1 or "
-                     "RealSense mono16); the bag has: " + ListTopics(topics));
-  }
-  const BagTopicInfo* depth = nullptr;
-  HasTopic(topics, c.depth, &depth);
-  if (depth->encoding == "mono16") c.depth_units = DepthUnitsTopic(topics, *depth);
-
-  // CameraInfo: the depth's namespace, else the only one matching its frame and size.
-  std::string ns = Namespace(c.depth);
-  std::smatch vm;
-  if (std::regex_match(c.depth, vm, kViewerStream)) ns = Namespace(ns);  // .../image/data
-  std::vector<const BagTopicInfo*> infos, matching;
-  for (const BagTopicInfo* t : sorted)
-    if (t->type == "sensor_msgs/CameraInfo") infos.push_back(t);
-  for (const BagTopicInfo* t : infos)
-    if (t->name == ns + "/camera_info" || t->name == ns + "/info/camera_info") c.camera_info = t->name;
-  if (c.camera_info.empty()) {
-    for (const BagTopicInfo* t : infos)
-      if (t->frame_id == depth->frame_id && t->width == depth->width && t->height == depth->height)
-        matching.push_back(t);
-    if (matching.size() == 1) c.camera_info = matching.front()->name;
-  }
-  if (c.camera_info.empty())
-    ThrowError(file, 0, c.depth,
-               "no sensor_msgs/CameraInfo for the depth topic (expected " + ns +
-                   "/camera_info, or one with frame '" + depth->frame_id + "' and size " +
-                   std::to_string(depth->width) + "x" + std::to_string(depth->height) +
-                   "); the bag has: " + ListTopics(topics));
-
-  // Colour: same size as the depth first, then by name.
-  for (int pass = 0; pass < 2; ++pass)
-    for (const BagTopicInfo* t : sorted)
-      if (t->type == "sensor_msgs/Image" && IsColourEncoding(t->encoding) &&
-          (t->width == depth->width && t->height == depth->height) == (pass == 0))
-        c.rgb_candidates.push_back(t->name);
-  if (options.rgb_topic == "none") {
-  } else if (!options.rgb_topic.empty()) {
-    const BagTopicInfo* t = nullptr;
-    if (!HasTopic(topics, options.rgb_topic, &t))
-      ThrowError(file, 0, "--rgb-topic", "no topic " + options.rgb_topic + " in the bag");
-    if (t->type != "sensor_msgs/Image" || !IsColourEncoding(t->encoding))
-      ThrowError(file, 0, "--rgb-topic", options.rgb_topic + " is " + t->type + " " + t->encoding +
-                                             ", expected a sensor_msgs/Image rgb8, bgr8, rgba8 or bgra8");
-    c.rgb = options.rgb_topic;
-  } else if (!c.rgb_candidates.empty()) {
-    c.rgb = c.rgb_candidates.front();
-  }
-
-  // IMU.
-  std::vector<const BagTopicInfo*> imus;
-  for (const BagTopicInfo* t : sorted)
-    if (t->type == "sensor_msgs/Imu") imus.push_back(t);
-  const BagTopicInfo *orientation = nullptr, *both = nullptr, *accel = nullptr, *gyro = nullptr;
-  for (const BagTopicInfo* t : imus) {
-    if (t->imu_orientation && !orientation) orientation = t;
-    if (t->imu_accel && t->imu_gyro && !both) both = t;
-    if (t->imu_accel && !t->imu_gyro && !accel) accel = t;
-    if (t->imu_gyro && !t->imu_accel && !gyro) gyro = t;
-    c.imu_candidates.push_back(t->name);
-  }
-  if (options.imu_topic == "none") {
-  } else if (!options.imu_topic.empty()) {
-    for (const std::string& name : Split(options.imu_topic, ',')) {
-      const BagTopicInfo* t = nullptr;
-      if (!HasTopic(topics, name, &t))
-        ThrowError(file, 0, "--imu-topic", "no topic " + name + " in the bag");
-      if (t->type != "sensor_msgs/Imu")
-        ThrowError(file, 0, "--imu-topic", name + " is " + t->type + ", expected sensor_msgs/Imu");
-      c.imu.push_back(name);
-    }
-    if (c.imu.size() > 2) ThrowError(file, 0, "--imu-topic", "expected TOPIC or ACCEL,GYRO");
-  } else if (orientation) {
-    c.imu = {orientation->name};
-  } else if (both) {
-    c.imu = {both->name};
-  } else if (accel && gyro) {
-    c.imu = {accel->name, gyro->name};
-  } else if (accel) {
-    c.imu = {accel->name};
-  }
-  return c;
-}
-
-bool LooksLikeRosbag(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return false;
-  if (EndsWith(path, ".bag")) return true;
-  std::ifstream in(path, std::ios::binary);
-  char head[13] = {};
-  in.read(head, 12);
-  return in.gcount() == 12 && std::string(head, 12) == "#ROSBAG V2.0";
-}
-
-namespace {
+using rosbag_internal::BytesPerPixel;
+using rosbag_internal::HasTopic;
+using rosbag_internal::kViewerStream;
+using rosbag_internal::Namespace;
 
 // A Stream for MessageInstance::write: the serialised message into a reusable buffer.
 struct BufferStream {
@@ -499,8 +325,30 @@ class RosbagRecording : public Recording {
     warnings_.push_back(message);
   }
 
+  // Opening, in order: the topics and the choice among them, intrinsics, depth units, the
+  // depth frames and their colour, the IMU, then the identity hash and `info`'s details.
   void Load() {
-    // Topics, counts and the first message of each image / CameraInfo / IMU topic.
+    const std::vector<BagTopicInfo> topics = ListBagTopics();
+    const BagTopicChoice choice = ChooseBagTopics(topics, options_, path_);
+    depth_topic_ = choice.depth;
+    rgb_topic_ = choice.rgb;
+    const BagTopicInfo* depth_info = nullptr;
+    HasTopic(topics, depth_topic_, &depth_info);
+    depth_encoding_ = depth_info->encoding;
+    depth_frame_ = depth_info->frame_id;
+
+    LoadIntrinsics(choice, *depth_info);
+    LoadDepthUnits(choice);
+    const bool any_stamp = LoadDepthFrames(choice);
+    AssociateRgb(topics, any_stamp);
+    LoadImu(choice, topics);
+    ValidateEntries(path_ + ":" + depth_topic_);
+    HashIdentity(topics);
+    FillDetails(topics, choice);
+  }
+
+  // Topics, counts and the first message of each image / CameraInfo / IMU topic.
+  std::vector<BagTopicInfo> ListBagTopics() {
     std::vector<BagTopicInfo> topics;
     {
       rosbag::View all(bag_);
@@ -544,48 +392,44 @@ class RosbagRecording : public Recording {
     }
     std::sort(topics.begin(), topics.end(),
               [](const BagTopicInfo& a, const BagTopicInfo& b) { return a.name < b.name; });
-    const BagTopicChoice choice = ChooseBagTopics(topics, options_, path_);
-    depth_topic_ = choice.depth;
-    rgb_topic_ = choice.rgb;
-    const BagTopicInfo* depth_info = nullptr;
-    HasTopic(topics, depth_topic_, &depth_info);
-    depth_encoding_ = depth_info->encoding;
-    depth_frame_ = depth_info->frame_id;
+    return topics;
+  }
 
-    // Intrinsics: the first CameraInfo (later ones must agree in size).
-    {
-      const auto infos = Messages(choice.camera_info);
-      const auto k = infos.front().instantiate<sensor_msgs::CameraInfo>();
-      const std::string where = choice.camera_info + " message 0";
-      if (!k) ThrowError(path_, 0, where, "not a sensor_msgs/CameraInfo");
-      if (static_cast<int>(k->width) != depth_info->width ||
-          static_cast<int>(k->height) != depth_info->height)
-        ThrowError(path_, 0, where, "CameraInfo is " + std::to_string(k->width) + "x" +
-                                        std::to_string(k->height) + " but the depth images (" +
-                                        depth_topic_ + ") are " + std::to_string(depth_info->width) +
-                                        "x" + std::to_string(depth_info->height));
-      intrinsics_.width = k->width;
-      intrinsics_.height = k->height;
-      intrinsics_.fx = k->K[0];
-      intrinsics_.fy = k->K[4];
-      intrinsics_.cx = k->K[2];
-      intrinsics_.cy = k->K[5];
-      std::string why;
-      if (!intrinsics_.Check(&why)) ThrowError(path_, 0, where + " K", why);
-      Json d = Json::array();
-      bool distorted = false;
-      for (double x : k->D) {
-        d.push_back(x);
-        distorted |= x != 0;
-      }
-      details_["distortion"] = {{"model", k->distortion_model}, {"D", d}, {"non_zero", distorted}};
-      if (distorted)
-        Warn(path_ + ": " + where + ": distortion " + k->distortion_model +
-             " is not zero; trailpatch uses the pinhole K only (rectify the images first for "
-             "exact geometry)");
+  // Intrinsics: the first CameraInfo (later ones must agree in size).
+  void LoadIntrinsics(const BagTopicChoice& choice, const BagTopicInfo& depth_info) {
+    const auto infos = Messages(choice.camera_info);
+    const auto k = infos.front().instantiate<sensor_msgs::CameraInfo>();
+    const std::string where = choice.camera_info + " message 0";
+    if (!k) ThrowError(path_, 0, where, "not a sensor_msgs/CameraInfo");
+    if (static_cast<int>(k->width) != depth_info.width ||
+        static_cast<int>(k->height) != depth_info.height)
+      ThrowError(path_, 0, where, "CameraInfo is " + std::to_string(k->width) + "x" +
+                                      std::to_string(k->height) + " but the depth images (" +
+                                      depth_topic_ + ") are " + std::to_string(depth_info.width) +
+                                      "x" + std::to_string(depth_info.height));
+    intrinsics_.width = k->width;
+    intrinsics_.height = k->height;
+    intrinsics_.fx = k->K[0];
+    intrinsics_.fy = k->K[4];
+    intrinsics_.cx = k->K[2];
+    intrinsics_.cy = k->K[5];
+    std::string why;
+    if (!intrinsics_.Check(&why)) ThrowError(path_, 0, where + " K", why);
+    Json d = Json::array();
+    bool distorted = false;
+    for (double x : k->D) {
+      d.push_back(x);
+      distorted |= x != 0;
     }
+    details_["distortion"] = {{"model", k->distortion_model}, {"D", d}, {"non_zero", distorted}};
+    if (distorted)
+      Warn(path_ + ": " + where + ": distortion " + k->distortion_model +
+           " is not zero; trailpatch uses the pinhole K only (rectify the images first for "
+           "exact geometry)");
+  }
 
-    // Depth units.
+  // Depth units: mm for 16UC1, the Viewer's Depth_Units for mono16 (32FC1 is metres).
+  void LoadDepthUnits(const BagTopicChoice& choice) {
     if (depth_encoding_ == "16UC1") {
       depth_scale_m_ = 0.001;
     } else if (depth_encoding_ == "mono16") {
@@ -597,8 +441,11 @@ class RosbagRecording : public Recording {
       depth_scale_m_ = ShortestDecimal(v->data);
     }
     sensor_ = "ROS bag (" + depth_topic_ + ", " + depth_encoding_ + ")";
+  }
 
-    // Depth and colour messages: index entries and header stamps.
+  // Depth and colour messages: index entries and header stamps. Returns whether any
+  // header stamp is set (else frame times are the bag record times).
+  bool LoadDepthFrames(const BagTopicChoice& choice) {
     depth_msgs_ = Messages(depth_topic_);
     const std::vector<ros::Time> header_stamps =
         HeaderStamps(depth_msgs_, choice.camera_info, &stamps_from_info_);
@@ -639,7 +486,11 @@ class RosbagRecording : public Recording {
       for (auto& m : kept) depth_msgs_.push_back(m);
     }
     if (frames_.empty()) ThrowError(path_, 0, depth_topic_, "no depth messages");
+    return any_stamp;
+  }
 
+  // Each frame's colour image: the nearest stamp within association_tolerance_s.
+  void AssociateRgb(const std::vector<BagTopicInfo>& topics, bool any_stamp) {
     rgb_of_.assign(frames_.size(), -1);
     if (!rgb_topic_.empty()) {
       const BagTopicInfo* rgb_info = nullptr;
@@ -673,11 +524,10 @@ class RosbagRecording : public Recording {
         }
       }
     }
+  }
 
-    LoadImu(choice, topics);
-    ValidateEntries(path_ + ":" + depth_topic_);
-
-    // Identity without reading frames again: size, topics, counts and the depth index.
+  // Identity without reading frames again: size, topics, counts and the depth index.
+  void HashIdentity(const std::vector<BagTopicInfo>& topics) {
     Sha256 hash;
     hash.Update("trailpatch-rosbag-identity 1\n" + std::to_string(file_size_) + "\n");
     for (const BagTopicInfo& t : topics)
@@ -689,7 +539,10 @@ class RosbagRecording : public Recording {
                   std::to_string(bt.nsec) + " " + std::to_string(depth_msgs_[i].size()) + "\n");
     }
     content_hash_ = "sha256:" + hash.HexDigest();
+  }
 
+  // `info`'s view of the bag: its topics, the chosen ones and the other candidates, warnings.
+  void FillDetails(const std::vector<BagTopicInfo>& topics, const BagTopicChoice& choice) {
     Json topic_list = Json::array();
     for (const BagTopicInfo& t : topics) {
       Json j = {{"name", t.name}, {"type", t.type}, {"count", t.count}};
@@ -759,6 +612,9 @@ class RosbagRecording : public Recording {
                    "use --imu-topic none to read the bag without the IMU)");
   }
 
+  // Long because it is one sequence whose steps feed each other: tf, each IMU topic's messages
+  // (one combined topic or an accelerometer + gyro pair, stamps checked), their frames'
+  // rotation to the camera, one merged time-ordered stream, then the gravity source.
   void LoadImu(const BagTopicChoice& choice, const std::vector<BagTopicInfo>& topics) {
     imu_topics_ = choice.imu;
     if (imu_topics_.empty()) {

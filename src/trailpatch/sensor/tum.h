@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/imu.h"
 #include "trailpatch/sensor/intrinsics.h"
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "trailpatch/sensor/image_codec.h"
+#include "trailpatch/codec/image_codec.h"
 #include "trailpatch/sensor/organized_cloud.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/sensor/tum.h"
@@ -241,12 +241,7 @@ class TumRecording : public Recording {
 
  protected:
   void Decode(size_t i, Frame* frame) const override {
-    const FrameEntry& e = frames_.at(i);
-    frame->index = i;
-    frame->timestamp_s = e.timestamp_s;
-    frame->depth_file = e.depth_file;
-    frame->rgb_file = e.rgb_file;
-    frame->intrinsics = intrinsics_;
+    const FrameEntry& e = BeginFrame(i, frame);
     std::error_code ec;
     if (!fs::exists(e.depth_file, ec))
       ThrowError(e.depth_file,

@@ -19,7 +19,7 @@
 
 #include <string>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/util/json_io.h"
 #include "trailpatch/util/random.h"
 

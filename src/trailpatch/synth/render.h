@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/synth/terrain.h"
 #include "trailpatch/util/json_io.h"

@@ -1,10 +1,10 @@
-#include "trailpatch/sensor/image_codec.h"
+#include "trailpatch/codec/image_codec.h"
 
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "trailpatch/sensor/png_codec.h"
+#include "trailpatch/codec/png_codec.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
 

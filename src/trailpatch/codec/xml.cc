@@ -1,4 +1,4 @@
-#include "trailpatch/annotation/xml.h"
+#include "trailpatch/codec/xml.h"
 
 #include <cstdint>
 
@@ -36,7 +36,9 @@ void AppendUtf8(uint32_t cp, std::string* out) {
 
 class Parser {
  public:
-  Parser(const std::string& text, const std::string& source) : s_(text), source_(source) {}
+  // many_roots: accept a sequence of top-level elements (ParseXmlElements).
+  Parser(const std::string& text, const std::string& source, bool many_roots)
+      : s_(text), source_(source), many_roots_(many_roots) {}
 
   XmlElement Parse() {
     // Prolog: declaration, comments, PIs, DOCTYPE, whitespace.
@@ -78,14 +80,20 @@ class Parser {
                            std::to_string(stack.back().line) + "), got </" + name + ">");
         XmlElement e = std::move(stack.back());
         stack.pop_back();
-        if (stack.empty()) return Finish(std::move(e));
+        if (stack.empty()) {
+          if (FinishRoot(std::move(e))) return std::move(roots_);
+          continue;
+        }
         stack.back().children.push_back(std::move(e));
       } else {
         XmlElement e;
         bool empty = false;
         ReadStartTag(&e, &empty);
         if (empty) {
-          if (stack.empty()) return Finish(std::move(e));
+          if (stack.empty()) {
+            if (FinishRoot(std::move(e))) return std::move(roots_);
+            continue;
+          }
           stack.back().children.push_back(std::move(e));
         } else {
           if (static_cast<int>(stack.size()) >= kMaxXmlDepth)
@@ -98,10 +106,19 @@ class Parser {
   }
 
  private:
-  XmlElement Finish(XmlElement root) {
+  // After a top-level element: true when the document ends here (roots_ is then the result:
+  // the root itself, or with many_roots_ the nameless element holding every top-level one).
+  bool FinishRoot(XmlElement root) {
     SkipMisc(false);
-    if (!Eof()) Fail("expected the end of the file after </" + root.name + ">");
-    return root;
+    const bool end = Eof();
+    if (!end && !many_roots_) Fail("expected the end of the file after </" + root.name + ">");
+    if (!many_roots_) {
+      roots_ = std::move(root);
+    } else {
+      if (roots_.children.empty()) roots_.line = root.line;
+      roots_.children.push_back(std::move(root));
+    }
+    return end;
   }
 
   bool Eof() const { return pos_ >= s_.size(); }
@@ -268,6 +285,8 @@ class Parser {
 
   const std::string& s_;
   const std::string& source_;
+  const bool many_roots_;
+  XmlElement roots_;
   size_t pos_ = 0;
   long line_ = 1;
 };
@@ -294,7 +313,11 @@ std::vector<const XmlElement*> XmlElement::Children(const std::string& child_nam
 }
 
 XmlElement ParseXml(const std::string& text, const std::string& source_name) {
-  return Parser(text, source_name).Parse();
+  return Parser(text, source_name, /*many_roots=*/false).Parse();
+}
+
+XmlElement ParseXmlElements(const std::string& text, const std::string& source_name) {
+  return Parser(text, source_name, /*many_roots=*/true).Parse();
 }
 
 }  // namespace trailpatch

@@ -65,7 +65,7 @@
 #include <cstdint>
 #include <string>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 
 namespace trailpatch {
 

@@ -1,4 +1,4 @@
-#include "trailpatch/sensor/lzf.h"
+#include "trailpatch/codec/lzf.h"
 
 #include <cstring>
 
@@ -35,6 +35,9 @@ inline LzfResult Fail(LzfStatus s, const uint8_t* in, const uint8_t* ctrl, const
 
 }  // namespace
 
+// Long on purpose: one loop over control bytes with the literal run, the short and the long
+// back-reference and their wide-copy fast paths inline. It is the hot path of every PCLZF and
+// PCD frame (bench_decode lzf_stream); helpers called per control byte cost measurable time.
 LzfResult LzfDecompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_capacity) {
   const uint8_t* ip = in;
   const uint8_t* const in_end = in + in_size;

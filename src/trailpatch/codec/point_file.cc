@@ -1,4 +1,4 @@
-#include "trailpatch/sensor/point_file.h"
+#include "trailpatch/codec/point_file.h"
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "trailpatch/sensor/pcd.h"
+#include "trailpatch/codec/pcd_codec.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/csv.h"
 #include "trailpatch/util/error.h"
@@ -119,11 +119,12 @@ double ReadScalar(const uint8_t* p, int size, char kind, bool big_endian) {
   return static_cast<double>(static_cast<int64_t>(u << shift) >> shift);
 }
 
-PointFile DecodePlyPoints(const std::string& bytes, const std::string& name) {
-  // Header: text lines up to "end_header".
+// The header's lines, then the body, read line by line (ascii) or from `pos` (binary).
+struct PlyReader {
+  const std::string& bytes;
   size_t pos = 0;
   long line_no = 0;
-  auto next_line = [&](std::string* line) {
+  bool NextLine(std::string* line) {
     if (pos >= bytes.size()) return false;
     size_t nl = bytes.find('\n', pos);
     if (nl == std::string::npos) nl = bytes.size();
@@ -132,12 +133,28 @@ PointFile DecodePlyPoints(const std::string& bytes, const std::string& name) {
     pos = std::min(bytes.size(), nl + 1);
     ++line_no;
     return true;
-  };
+  }
+};
+
+struct PlyHeader {
+  PlyFormat format = PlyFormat::kAscii;
+  std::vector<PlyElement> elements;
+  int vertex = -1;              // Index of the vertex element.
+  int xyz[3] = {-1, -1, -1};    // Index of its x, y, z properties.
+};
+
+const char* const kPlyAxes[3] = {"x", "y", "z"};
+
+// Header: text lines up to "end_header", and the vertex element's x, y, z.
+PlyHeader ParsePlyHeader(PlyReader* r, const std::string& name) {
+  auto next_line = [r](std::string* l) { return r->NextLine(l); };
+  const long& line_no = r->line_no;
+  PlyHeader h;
+  PlyFormat& format = h.format;
+  std::vector<PlyElement>& elements = h.elements;
   std::string line;
   if (!next_line(&line) || line != "ply") ThrowError(name, 1, "", "expected 'ply' as the first line");
-  PlyFormat format = PlyFormat::kAscii;
   bool have_format = false, have_end = false;
-  std::vector<PlyElement> elements;
   while (next_line(&line)) {
     const std::vector<std::string> w = SplitWhitespace(line);
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
@@ -187,12 +204,12 @@ PointFile DecodePlyPoints(const std::string& bytes, const std::string& name) {
   }
   if (!have_format) ThrowError(name, line_no, "format", "missing 'format' line in the header");
   if (!have_end) ThrowError(name, line_no, "end_header", "header ends without 'end_header'");
-  int vertex = -1;
+  int& vertex = h.vertex;
   for (size_t e = 0; e < elements.size(); ++e)
     if (elements[e].name == "vertex") vertex = static_cast<int>(e);
   if (vertex < 0) ThrowError(name, line_no, "vertex", "missing 'element vertex N' in the header");
-  int xyz[3] = {-1, -1, -1};
-  const char* axes[3] = {"x", "y", "z"};
+  int* xyz = h.xyz;
+  const char* const* axes = kPlyAxes;
   for (size_t i = 0; i < elements[vertex].properties.size(); ++i) {
     const PlyProperty& p = elements[vertex].properties[i];
     for (int a = 0; a < 3; ++a) {
@@ -208,55 +225,68 @@ PointFile DecodePlyPoints(const std::string& bytes, const std::string& name) {
       ThrowError(name, elements[vertex].line, std::string("vertex.") + axes[a],
                  "missing property (expected x, y and z on the vertex element)");
 
-  PointFile out;
-  out.format = "ply";
-  const uint64_t n = elements[vertex].count;
-  // Each vertex needs at least one byte (binary) or two characters (ascii): refuse a count the
-  // file cannot hold before reserving memory for it.
-  if (n > bytes.size() - pos)
-    ThrowError(name, elements[vertex].line, "vertex",
-               "element count " + std::to_string(n) + " exceeds what the file holds");
-  out.points.reserve(static_cast<size_t>(n));
-  double v[3];
+  return h;
+}
 
-  if (format == PlyFormat::kAscii) {
-    for (size_t e = 0; e <= static_cast<size_t>(vertex); ++e) {
-      const PlyElement& el = elements[e];
-      for (uint64_t i = 0; i < el.count; ++i) {
-        const std::string what = el.name + " " + std::to_string(i);
-        if (!next_line(&line))
-          ThrowError(name, line_no + 1, what, "unexpected end of file: expected " +
-                                                  std::to_string(el.count) + " " + el.name + " lines");
-        const std::vector<std::string> w = SplitWhitespace(line);
-        size_t t = 0;
-        for (size_t k = 0; k < el.properties.size(); ++k) {
-          const PlyProperty& p = el.properties[k];
-          long long items = 1;
-          if (p.list) {
-            if (t >= w.size() || !ParseInt(w[t], &items) || items < 0)
-              ThrowError(name, line_no, el.name + "." + p.name, "expected a list count");
-            ++t;
-          }
-          for (long long j = 0; j < items; ++j, ++t) {
-            if (t >= w.size())
-              ThrowError(name, line_no, el.name + "." + p.name,
-                         "expected " + std::to_string(el.properties.size()) +
-                             " properties on the line, the line ends early");
-            if (e != static_cast<size_t>(vertex)) continue;
-            for (int a = 0; a < 3; ++a) {
-              if (static_cast<int>(k) != xyz[a]) continue;
-              if (!ParseDouble(w[t], &v[a]) || !std::isfinite(v[a]))
-                ThrowError(name, line_no, std::string("vertex.") + axes[a],
-                           "expected a finite number, got '" + w[t] + "'");
-            }
+// Ascii body: one line per element instance, up to the vertex element.
+void DecodePlyAscii(PlyReader* r, const PlyHeader& h, const std::string& name, PointFile* points) {
+  auto next_line = [r](std::string* l) { return r->NextLine(l); };
+  const long& line_no = r->line_no;
+  const int vertex = h.vertex;
+  const int* xyz = h.xyz;
+  const char* const* axes = kPlyAxes;
+  const std::vector<PlyElement>& elements = h.elements;
+  PointFile& out = *points;
+  std::string line;
+  double v[3];
+  for (size_t e = 0; e <= static_cast<size_t>(vertex); ++e) {
+    const PlyElement& el = elements[e];
+    for (uint64_t i = 0; i < el.count; ++i) {
+      const std::string what = el.name + " " + std::to_string(i);
+      if (!next_line(&line))
+        ThrowError(name, line_no + 1, what, "unexpected end of file: expected " +
+                                                std::to_string(el.count) + " " + el.name + " lines");
+      const std::vector<std::string> w = SplitWhitespace(line);
+      size_t t = 0;
+      for (size_t k = 0; k < el.properties.size(); ++k) {
+        const PlyProperty& p = el.properties[k];
+        long long items = 1;
+        if (p.list) {
+          if (t >= w.size() || !ParseInt(w[t], &items) || items < 0)
+            ThrowError(name, line_no, el.name + "." + p.name, "expected a list count");
+          ++t;
+        }
+        for (long long j = 0; j < items; ++j, ++t) {
+          if (t >= w.size())
+            ThrowError(name, line_no, el.name + "." + p.name,
+                       "expected " + std::to_string(el.properties.size()) +
+                           " properties on the line, the line ends early");
+          if (e != static_cast<size_t>(vertex)) continue;
+          for (int a = 0; a < 3; ++a) {
+            if (static_cast<int>(k) != xyz[a]) continue;
+            if (!ParseDouble(w[t], &v[a]) || !std::isfinite(v[a]))
+              ThrowError(name, line_no, std::string("vertex.") + axes[a],
+                         "expected a finite number, got '" + w[t] + "'");
           }
         }
-        if (e == static_cast<size_t>(vertex)) out.points.push_back({v[0], v[1], v[2]});
       }
+      if (e == static_cast<size_t>(vertex)) out.points.push_back({v[0], v[1], v[2]});
     }
-    return out;
   }
+}
 
+// Binary body: records of scalars (and lists: a count, then items), up to the vertex element.
+void DecodePlyBinary(PlyReader* r, const PlyHeader& h, const std::string& name,
+                     PointFile* points) {
+  const std::string& bytes = r->bytes;
+  size_t& pos = r->pos;
+  const PlyFormat format = h.format;
+  const int vertex = h.vertex;
+  const int* xyz = h.xyz;
+  const char* const* axes = kPlyAxes;
+  const std::vector<PlyElement>& elements = h.elements;
+  PointFile& out = *points;
+  double v[3];
   const bool big = format == PlyFormat::kBig;
   const uint8_t* data = reinterpret_cast<const uint8_t*>(bytes.data());
   for (size_t e = 0; e <= static_cast<size_t>(vertex); ++e) {
@@ -294,6 +324,26 @@ PointFile DecodePlyPoints(const std::string& bytes, const std::string& name) {
       }
       if (e == static_cast<size_t>(vertex)) out.points.push_back({v[0], v[1], v[2]});
     }
+  }
+}
+
+PointFile DecodePlyPoints(const std::string& bytes, const std::string& name) {
+  PlyReader r{bytes};
+  const PlyHeader h = ParsePlyHeader(&r, name);
+  PointFile out;
+  out.format = "ply";
+  const PlyElement& vertex = h.elements[h.vertex];
+  const uint64_t n = vertex.count;
+  // Each vertex needs at least one byte (binary) or two characters (ascii): refuse a count the
+  // file cannot hold before reserving memory for it.
+  if (n > bytes.size() - r.pos)
+    ThrowError(name, vertex.line, "vertex",
+               "element count " + std::to_string(n) + " exceeds what the file holds");
+  out.points.reserve(static_cast<size_t>(n));
+  if (h.format == PlyFormat::kAscii) {
+    DecodePlyAscii(&r, h, name, &out);
+  } else {
+    DecodePlyBinary(&r, h, name, &out);
   }
   return out;
 }

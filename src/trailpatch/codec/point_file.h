@@ -1,6 +1,6 @@
 // Unorganized point files for `trailpatch fit` (and anything else that takes a bag of points in
 // the sensor's frame), read without PCL:
-//   .pcd  any PCD our reader decodes (sensor/pcd.h: ascii, binary, binary_compressed, organized
+//   .pcd  any PCD our reader decodes (codec/pcd_codec.h: ascii, binary, binary_compressed, organized
 //         or not); NaN / inf points (an organized cloud's "no return") are skipped and counted.
 //   .ply  PLY 1.0, format ascii, binary_little_endian or binary_big_endian; the x, y, z
 //         properties of the `vertex` element (any scalar type), every other property and element

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 
 namespace trailpatch {
 

@@ -1,4 +1,5 @@
-// A small, strict XML reader for the subset annotation tools export (CVAT): elements,
+// The one XML reader of trailpatch: a small, strict reader for the subset annotation tools
+// export (CVAT) and PCL's ImageGrabber writes (frame_<ts>.xml calibration): elements,
 // attributes ('...' or "..."), character data, CDATA sections, the five named entities and
 // numeric character references, comments, processing instructions (<?xml ...?>) and a DOCTYPE
 // without an internal subset (skipped). Anything else is an Error "SOURCE:LINE: XML: what was
@@ -29,5 +30,10 @@ struct XmlElement {
 
 // The root element. Throws Error naming `source_name` and the line.
 XmlElement ParseXml(const std::string& text, const std::string& source_name);
+
+// A document with one or more top-level elements, as boost::property_tree writes a tree with
+// several keys (PCL ImageGrabber's <rgb>...</rgb><depth>...</depth>): a nameless element whose
+// children are the top-level elements, in order. Otherwise as strict as ParseXml.
+XmlElement ParseXmlElements(const std::string& text, const std::string& source_name);
 
 }  // namespace trailpatch
