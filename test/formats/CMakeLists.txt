@@ -5,7 +5,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 trailpatch_add_test(formats_test
   SRCS
     lzf_test.cc pclzf_test.cc pcd_test.cc tum_test.cc grabber_sequences_test.cc
-    bad_input_test.cc detect_test.cc corpus_replay_test.cc
+    bad_input_test.cc detect_test.cc corpus_replay_test.cc point_file_test.cc
     ${PROJECT_SOURCE_DIR}/test/fuzz/fuzz_targets.cc
   DEPS trailpatch_sensor)
 target_include_directories(formats_test PRIVATE ${PROJECT_SOURCE_DIR}/test/fuzz)

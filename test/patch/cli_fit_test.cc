@@ -9,8 +9,8 @@
 
 #include "patch_test_util.h"
 #include "test_util.h"
+#include "trailpatch/codec/point_file.h"
 #include "trailpatch/patch/patch.h"
-#include "trailpatch/sensor/point_file.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/json_io.h"
@@ -179,8 +179,6 @@ TEST(CliFit, BadInputGivesOneLineNamingFileLineAndField) {
              {"bad_number.csv:3:", "y", "expected a number", "abc"});
   WriteFileAtomic(dir + "/ragged.csv", "x,y,z\n0,0,1\n0,0\n");
   expect_all(ErrorLine("--points " + dir + "/ragged.csv"), {"ragged.csv:3:", "expected 3"});
-  WriteFileAtomic(dir + "/nan.csv", "x,y,z\n0,0,nan\n");
-  expect_all(ErrorLine("--points " + dir + "/nan.csv"), {"nan.csv:2:", "z", "finite"});
   WriteFileAtomic(dir + "/no_z.ply",
                   "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                   "end_header\n0 0\n");

@@ -47,14 +47,32 @@ PointFile DecodePcdPoints(const std::string& bytes, const std::string& name) {
 
 // --- CSV ---------------------------------------------------------------------------------------
 
+// One coordinate of a CSV row. False for a number that is not finite ("nan", "inf"): its row is
+// skipped and counted, as PCD's NaN points are. Anything else is CsvTable::Number's error.
+bool CsvCoordinate(const CsvTable& t, const CsvRow& row, int column, double* v) {
+  if (ParseDouble(row.cells[column], v) && !std::isfinite(*v)) return false;
+  *v = t.Number(row, column);
+  return true;
+}
+
 PointFile DecodeCsvPoints(const std::string& bytes, const std::string& name) {
   const CsvTable t = CsvTable::Parse(bytes, name);
   const int cx = t.RequireColumn("x"), cy = t.RequireColumn("y"), cz = t.RequireColumn("z");
   PointFile out;
   out.format = "csv";
   out.points.reserve(t.rows().size());
-  for (const CsvRow& row : t.rows())
-    out.points.push_back({t.Number(row, cx), t.Number(row, cy), t.Number(row, cz)});
+  for (const CsvRow& row : t.rows()) {
+    Eigen::Vector3d p;
+    // Every cell is checked, so a bad one is an error even in a row with a nan.
+    const bool fx = CsvCoordinate(t, row, cx, &p.x());
+    const bool fy = CsvCoordinate(t, row, cy, &p.y());
+    const bool fz = CsvCoordinate(t, row, cz, &p.z());
+    if (fx && fy && fz) {
+      out.points.push_back(p);
+    } else {
+      ++out.skipped_invalid;
+    }
+  }
   return out;
 }
 

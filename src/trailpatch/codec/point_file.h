@@ -7,8 +7,8 @@
 //         (faces, colours, lists) skipped.
 //   .csv  a header naming columns x, y and z (any order, extra columns ignored), one point a row;
 //         '#' lines and blank lines are skipped.
-// The format comes from the extension (case-insensitive). In .ply and .csv every coordinate must
-// be a finite number. Every problem is a trailpatch::Error "FILE:LINE: FIELD: what was expected"
+// The format comes from the extension (case-insensitive). In .ply every coordinate must be a
+// finite number; .csv rows with a NaN / inf coordinate are skipped and counted, like PCD points. Every problem is a trailpatch::Error "FILE:LINE: FIELD: what was expected"
 // (binary PLY names the vertex index instead of a line).
 #pragma once
 
@@ -22,7 +22,7 @@ namespace trailpatch {
 struct PointFile {
   std::string format;                   // "pcd", "ply" or "csv".
   std::vector<Eigen::Vector3d> points;  // [m] In file order, finite.
-  size_t skipped_invalid = 0;           // PCD points with a NaN / inf coordinate.
+  size_t skipped_invalid = 0;           // PCD points and CSV rows with a NaN / inf coordinate.
 };
 
 PointFile ReadPointFile(const std::string& path);
