@@ -55,9 +55,8 @@ size_t FrameIndex(const Recording& rec, long long i) {
   return static_cast<size_t>(i);
 }
 
-}  // namespace
-
-void BindRecording(py::module_& m) {
+// trailpatch.Frame: a decoded frame's arrays (views), intrinsics, gravity and points.
+void BindFrame(py::module_& m) {
   py::class_<Frame, std::shared_ptr<Frame>>(m, "Frame", R"doc(
 One decoded frame: depth in metres (NaN where invalid), colour, intrinsics and gravity.
 Arrays are read-only views of the frame's memory (no copy); np.array(f.depth) gives a copy.)doc")
@@ -118,7 +117,10 @@ widened): an N x 3 float64 array in the camera optical frame [m], in raster orde
                std::to_string(f.timestamp_s) + " s " + std::to_string(f.depth_m.width) + "x" +
                std::to_string(f.depth_m.height) + " gravity " + ToString(f.gravity_source) + ">";
       });
+}
 
+// trailpatch.Recording: frames by index, the recording's facts, its hash and `info`.
+void BindRecordingClass(py::module_& m) {
   py::class_<Recording, std::shared_ptr<Recording>>(m, "Recording", R"doc(
 A recording in any supported format (trailpatch, tum, pclzf, pcd, tiff). len(rec) frames;
 rec[i] decodes frame i (negative i from the end) into a Frame; iterating decodes each in turn.)doc")
@@ -174,7 +176,10 @@ frames_without_gravity, imu {...}. Decodes every frame once on `threads` threads
         return "<trailpatch.Recording " + r.format() + " '" + r.path() + "' " +
                std::to_string(r.size()) + " frames>";
       });
+}
 
+// trailpatch.open_recording with the options of every CLI command that reads a recording.
+void BindOpenRecording(py::module_& m) {
   m.def(
       "open_recording",
       [](const std::string& path, const std::string& format, double imu_max_gap,
@@ -200,6 +205,14 @@ imu_max_gap (--imu-max-gap [s]), ground_plane (False = --no-ground-plane), and f
 depth_topic, rgb_topic, imu_topic (--depth-topic, --rgb-topic, --imu-topic; "" = automatic,
 "none" = off) and imu_filter (False = --no-imu-filter). Raises trailpatch.Error for a bad
 recording.)doc");
+}
+
+}  // namespace
+
+void BindRecording(py::module_& m) {
+  BindFrame(m);
+  BindRecordingClass(m);
+  BindOpenRecording(m);
 }
 
 }  // namespace trailpatch::python
