@@ -9,3 +9,6 @@ target_compile_definitions(bench_decode PRIVATE
   TRAILPATCH_SHARED_DATASETS="${TRAILPATCH_SHARED_DATASETS}")
 # The PNG cases compare png_codec.h with OpenCV's libpng path (what ReadDepth16 used before).
 target_link_libraries(bench_decode PRIVATE opencv_core opencv_imgcodecs)
+# ... and with libpng called directly, the library under cv::imdecode.
+find_package(PNG REQUIRED)
+target_link_libraries(bench_decode PRIVATE PNG::PNG)

@@ -2,7 +2,8 @@
 // one real 640x480 Kinect depth frame (pcl-testdata grabber_sequences) from bytes to a metric
 // organized cloud, as PCLZF, as a 16-bit PNG (WriteDepth16Png: png_codec.h, filter Up, level 1)
 // and as a binary_compressed PCD, each next to PCL's reader for the same file, and the PNG next
-// to OpenCV's (libpng) path as it was before png_codec.h: cv::imwrite level 1 file, cv::imdecode.
+// to OpenCV's (libpng) path as it was before png_codec.h: cv::imwrite level 1 file, cv::imdecode,
+// and to libpng called directly (png16_decode_*/libpng): the cases that keep png_codec.h.
 // Single-threaded.
 //
 // rosbag16_frame/*: the same frame as 16UC1 sensor_msgs/Image messages in a 60-frame ROS bag
@@ -29,6 +30,7 @@
 #include <pcl/point_types.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <png.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -37,12 +39,12 @@
 #include <map>
 #include <string>
 
-#include "trailpatch/sensor/image_codec.h"
-#include "trailpatch/sensor/lzf.h"
+#include "trailpatch/codec/image_codec.h"
+#include "trailpatch/codec/lzf.h"
+#include "trailpatch/codec/png_codec.h"
 #include "trailpatch/sensor/organized_cloud.h"
 #include "trailpatch/sensor/pcd.h"
 #include "trailpatch/sensor/pclzf.h"
-#include "trailpatch/sensor/png_codec.h"
 #include "trailpatch/sensor/recording.h"
 #include "trailpatch/sensor/rosbag.h"
 #include "trailpatch/util/atomic_file.h"
@@ -196,6 +198,63 @@ void PngDecodeOpenCvFileOpenCv(benchmark::State& state) {
   const Data& d = GetData();
   for (auto _ : state) {
     const RawDepthImage raw = OpenCvDecodeDepth16(d.png_opencv_bytes);
+    benchmark::DoNotOptimize(raw.data.data());
+  }
+}
+
+// libpng itself (the library under cv::imdecode, without OpenCV's Mat and copy): 16-bit grey
+// rows read straight into the image, byte-swapped to host order by libpng.
+RawDepthImage LibpngDecodeDepth16(const std::string& bytes) {
+  struct Reader {
+    const std::string* bytes;
+    size_t pos;
+  } reader{&bytes, 0};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  RawDepthImage out;
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return RawDepthImage();
+  }
+  png_set_read_fn(png, &reader, [](png_structp p, png_bytep data, png_size_t n) {
+    Reader* r = static_cast<Reader*>(png_get_io_ptr(p));
+    if (r->pos + n > r->bytes->size()) png_error(p, "truncated");
+    std::memcpy(data, r->bytes->data() + r->pos, n);
+    r->pos += n;
+  });
+  png_read_info(png, info);
+  if (png_get_bit_depth(png, info) != 16 || png_get_channels(png, info) != 1)
+    png_error(png, "not 16-bit grey");
+  png_set_swap(png);  // PNG is big endian.
+  out = RawDepthImage(static_cast<int>(png_get_image_width(png, info)),
+                      static_cast<int>(png_get_image_height(png, info)));
+  std::vector<png_bytep> rows(out.height);
+  for (int v = 0; v < out.height; ++v)
+    rows[v] = reinterpret_cast<png_bytep>(&out.data[size_t(v) * out.width]);
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return out;
+}
+
+void PngDecodeOpenCvFileLibpng(benchmark::State& state) {
+  const Data& d = GetData();
+  for (auto _ : state) {
+    const RawDepthImage raw = LibpngDecodeDepth16(d.png_opencv_bytes);
+    if (raw.empty()) state.SkipWithError("libpng cannot read the PNG");
+    benchmark::DoNotOptimize(raw.data.data());
+  }
+}
+
+// The three decoders alone on the file we write (WriteDepth16Png's defaults).
+void PngDecodeOursFile(benchmark::State& state, int decoder) {
+  const Data& d = GetData();
+  for (auto _ : state) {
+    const RawDepthImage raw =
+        decoder == 0   ? DecodePngDepth16(U8(d.png_bytes), d.png_bytes.size(), "bench")
+        : decoder == 1 ? LibpngDecodeDepth16(d.png_bytes)
+                       : OpenCvDecodeDepth16(d.png_bytes);
+    if (raw.empty()) state.SkipWithError("cannot read the PNG");
     benchmark::DoNotOptimize(raw.data.data());
   }
 }
@@ -394,6 +453,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
         {"lzf_stream/pcl", "lzf_stream/ours"},
         {"png16_file_to_cloud/opencv", "png16_file_to_cloud/ours"},
         {"png16_decode_opencv_file/opencv", "png16_decode_opencv_file/ours"},
+        {"png16_decode_opencv_file/libpng", "png16_decode_opencv_file/ours"},
+        {"png16_decode_ours_file/opencv", "png16_decode_ours_file/ours"},
+        {"png16_decode_ours_file/libpng", "png16_decode_ours_file/ours"},
         {"png16_encode/opencv", "png16_encode/ours"},
         {"rgb8_png_decode/opencv", "rgb8_png_decode/ours"},
         {"pcd_file_to_cloud/pcl", "pcd_file_to_cloud/ours"},
@@ -505,6 +567,11 @@ int main(int argc, char** argv) {
   ms(benchmark::RegisterBenchmark("png16_decode_opencv_file/ours", tp::PngDecodeOpenCvFileOurs));
   ms(benchmark::RegisterBenchmark("png16_decode_opencv_file/opencv",
                                   tp::PngDecodeOpenCvFileOpenCv));
+  ms(benchmark::RegisterBenchmark("png16_decode_opencv_file/libpng",
+                                  tp::PngDecodeOpenCvFileLibpng));
+  ms(benchmark::RegisterBenchmark("png16_decode_ours_file/ours", tp::PngDecodeOursFile, 0));
+  ms(benchmark::RegisterBenchmark("png16_decode_ours_file/libpng", tp::PngDecodeOursFile, 1));
+  ms(benchmark::RegisterBenchmark("png16_decode_ours_file/opencv", tp::PngDecodeOursFile, 2));
   ms(benchmark::RegisterBenchmark("png16_encode/ours", tp::PngEncodeOurs));
   ms(benchmark::RegisterBenchmark("png16_encode/opencv", tp::PngEncodeOpenCv));
   {
