@@ -58,6 +58,18 @@
 //   smaller than level 1 at ~1.6x the encode time and decodes as fast as level 3 (bench_decode's
 //   png16_variant/* re-measure this; the benchmark's figures are the ones to quote).
 //
+// Why it is kept (issue 15: only while bench_decode shows it beats libpng and OpenCV in the
+// same run). 16-bit depth decode, bytes -> RawDepthImage, CPU medians of 5 repetitions in one
+// bench_decode run (2026-12-18, 2-core VM under load ~15, so wall times are not comparable):
+//     file                              | ours    | libpng direct | cv::imdecode
+//     cv::imwrite level 1 (adaptive)    | 2.15 ms | 3.22 ms       | 3.32 ms
+//     WriteDepth16Png defaults          | 1.06 ms | 1.54 ms       | 1.59 ms
+//   (png16_decode_opencv_file/*, png16_decode_ours_file/*; a second run: 2.13 / 3.22 / 3.27.)
+//   Ours is ~1.5x faster than both on either file: it inflates a batch of rows at a time
+//   straight from the IDAT payloads, skips the Adler-32 the chunk CRCs already cover and
+//   unfilters branch-free; cv::imdecode adds a Mat and a copy on top of libpng.
+//   Re-run those cases before changing this; if libpng or OpenCV catches up, drop this codec.
+//
 // Dependencies: zlib only (inflate/deflate/crc32); no libpng, no OpenCV.
 #pragma once
 
