@@ -14,7 +14,7 @@
 
 #include "trailpatch/annotation/annotation.h"
 #include "trailpatch/patch/fit.h"
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 
 namespace trailpatch {
 

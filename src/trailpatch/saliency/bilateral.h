@@ -24,9 +24,8 @@
 
 #include <string>
 
+#include "trailpatch/codec/image.h"
 #include "trailpatch/util/option_table.h"
-
-#include "trailpatch/sensor/image.h"
 
 namespace trailpatch {
 

@@ -18,9 +18,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "trailpatch/codec/image.h"
 #include "trailpatch/util/option_table.h"
-
-#include "trailpatch/sensor/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 
 namespace trailpatch {

@@ -37,7 +37,7 @@
 #include "trailpatch/util/option_table.h"
 #include <vector>
 
-#include "trailpatch/sensor/image.h"
+#include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/sensor/organized_cloud.h"
 
