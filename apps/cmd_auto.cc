@@ -35,7 +35,7 @@ int RunAuto(int argc, char** argv) {
     if (s < 0) throw Error("trailpatch auto: --seed must be >= 0");
     o.pipeline.seed = static_cast<uint64_t>(s);
   }
-  if (args.Has("thresholds")) o.thresholds = Thresholds::FromJsonFile(args.Get("thresholds"));
+  if (args.Has("thresholds")) o.thresholds = ThresholdsFile::Read(args.Get("thresholds"));
   if (args.Has("frames-of") && args.Has("frames"))
     throw Error("trailpatch auto: give --frames or --frames-of, not both");
   o.frames = args.Has("frames-of") ? FramesOfAnnotations(args.Get("frames-of"), rec->size())
@@ -52,7 +52,7 @@ int RunAuto(int argc, char** argv) {
   std::printf("auto: %zu frames processed (%zu without gravity, %zu bad), %zu patches fitted, "
               "%zu valid, dropped %.1f %%\n",
               s.frames_processed, s.frames_without_gravity, s.bad_frames, s.patches_fitted, s.valid,
-              100.0 * s.dropped_fraction);
+              100.0 * s.dropped_fraction());
   std::printf("auto: median per frame %.2f ms (stage I %.2f, II-III %.2f, IV %.2f); %.0f valid "
               "patches/s on %d threads\n",
               t.median_ms.total_ms, t.median_ms.stage1_ms, t.median_ms.stage2_3_ms,

@@ -73,7 +73,7 @@ void BM_WholeFrame(benchmark::State& state) {
     r = ProcessFrame(d.frame, options);
     benchmark::DoNotOptimize(r.patches.data());
   }
-  const int valid = r.CountStatus(AutoPatchStatus::kValid);
+  const int valid = static_cast<int>(r.Counts().valid);
   state.counters["seeds_roi"] = r.counts.roi_seeds;
   state.counters["seeds_kept"] = r.counts.kept;
   state.counters["fitted"] = static_cast<double>(r.patches.size());

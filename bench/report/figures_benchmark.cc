@@ -85,7 +85,8 @@ PatchSceneSpec TrailScene() {
   Rng rng(20140531, 100);
   const Eigen::Vector3d n = -Eigen::Vector3d(0, 1.2, 1).normalized();
   const Eigen::AngleAxisd aa(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), n));
-  const char* statuses[] = {"valid", "rejected_curvature", "rejected_residual", "rejected_coverage"};
+  const FitStatus statuses[] = {FitStatus::kOk, FitStatus::kRejectedCurvature, FitStatus::kRejectedResidual,
+                                FitStatus::kRejectedCoverage};
   for (int i = 0; i < 100; ++i) {
     const int u = 40 + int(rng.Below(560)), v = 120 + int(rng.Below(340));
     ScenePatch sp;

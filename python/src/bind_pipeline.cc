@@ -82,7 +82,7 @@ config `auto` writes into its output; from_json(path) reads a config file.)doc")
       .def(
           "apply_thresholds",
           [](PipelineOptions& o, const std::string& path) {
-            Thresholds::FromJsonFile(path).ApplyTo(&o);
+            ApplyThresholds(ThresholdsFile::Read(path).values, &o);
           },
           py::arg("path"),
           "Applies a thresholds file from `trailpatch thresholds` (phi_d, phi_g, kappa), as "
@@ -169,7 +169,7 @@ AutoRunOptions RunAutoOptions(const Recording& rec, std::optional<PipelineOption
                               std::optional<std::string> thresholds) {
   AutoRunOptions o;
   if (options) o.pipeline = *options;
-  if (thresholds) o.thresholds = Thresholds::FromJsonFile(*thresholds);
+  if (thresholds) o.thresholds = ThresholdsFile::Read(*thresholds);
   if (frames) {
     for (long long i : *frames) {
       if (i < 0 || i >= static_cast<long long>(rec.size()))

@@ -146,15 +146,15 @@ TEST(Thresholds, ReadAndApply) {
   WriteFileAtomic(dir + "/t.json",
                   R"({"don_max_deg": 12, "dong_max_deg": 20, "kmin_min": -10, "kmax_max": 11,
                       "source": {"from": "test"}})");
-  const Thresholds t = Thresholds::FromJsonFile(dir + "/t.json");
+  const ThresholdsFile t = ThresholdsFile::Read(dir + "/t.json");
   PipelineOptions o;
-  t.ApplyTo(&o);
+  ApplyThresholds(t.values, &o);
   EXPECT_EQ(o.saliency.don_max_deg, 12);
   EXPECT_EQ(o.saliency.dong_max_deg, 20);
   EXPECT_EQ(o.validation.min_curvature_per_m, -10);
   EXPECT_EQ(o.validation.max_curvature_per_m, 11);
   WriteFileAtomic(dir + "/bad.json", R"({"don_max_deg": 12, "dong_max_deg": 20, "kmin_min": 5, "kmax_max": 1})");
-  EXPECT_NE(ErrorOf([&] { Thresholds::FromJsonFile(dir + "/bad.json"); }).find("kmin_min"),
+  EXPECT_NE(ErrorOf([&] { ThresholdsFile::Read(dir + "/bad.json"); }).find("kmin_min"),
             std::string::npos);
 }
 

@@ -34,7 +34,7 @@ TEST(Pipeline, RealFloorFramesGiveFlatLevelPatches) {
               std::min(r.counts.kept, o.max_seeds));
     std::vector<double> kmin, kmax, dong, patch_dong;
     for (const AutoPatch& p : r.patches) {
-      if (p.status != AutoPatchStatus::kValid) continue;
+      if (p.fit.status != FitStatus::kOk) continue;
       kmin.push_back(p.fit.patch.kmin());
       kmax.push_back(p.fit.patch.kmax());
       dong.push_back(p.seed_dong_deg);
@@ -85,7 +85,7 @@ TEST(Pipeline, ThresholdsTightenTheSaliencyTests) {
   const FrameResult base = ProcessFrame(f, o);
   Thresholds t;
   t.dong_max_deg = 5.0;
-  t.ApplyTo(&o);
+  ApplyThresholds(t, &o);
   const FrameResult tight = ProcessFrame(f, o);
   EXPECT_GT(tight.counts.removed_dong, base.counts.removed_dong);
   for (const AutoPatch& p : tight.patches) EXPECT_LE(p.seed_dong_deg, 5.0);

@@ -101,14 +101,14 @@ PatchSceneSpec BaseSpec() {
 }
 
 TEST(PatchScene, EachStatusShowsInItsSlideColourOnly) {
-  const std::pair<const char*, Hue> cases[] = {{kSceneStatusValid, Hue::kRed},
-                                               {kSceneStatusCurvature, Hue::kYellow},
-                                               {kSceneStatusResidual, Hue::kPurple},
-                                               {kSceneStatusCoverage, Hue::kGreen}};
+  const std::pair<FitStatus, Hue> cases[] = {{FitStatus::kOk, Hue::kRed},
+                                               {FitStatus::kRejectedCurvature, Hue::kYellow},
+                                               {FitStatus::kRejectedResidual, Hue::kPurple},
+                                               {FitStatus::kRejectedCoverage, Hue::kGreen}};
   for (const auto& [status, hue] : cases) {
     PatchSceneSpec spec = BaseSpec();
     spec.patches.push_back({PatchOnPlane(330, 300, BoundaryType::kEllipse, {2.0, 3.0}, {0.12, 0.08}), status});
-    const std::string path = ArtefactPath(std::string("scene_") + status + ".png");
+    const std::string path = ArtefactPath(std::string("scene_") + VerdictName(status) + ".png");
     const PatchSceneInfo info = WritePatchScene(path, spec);
     std::printf("artefact: %s\n", path.c_str());
     EXPECT_EQ(info.patches, 1u);
@@ -117,17 +117,17 @@ TEST(PatchScene, EachStatusShowsInItsSlideColourOnly) {
     ASSERT_EQ(img.height, 768);
     const std::map<Hue, size_t> n = CountHues(img);
     const auto count = [&](Hue h) { return n.count(h) ? n.at(h) : size_t(0); };
-    EXPECT_GT(count(hue), 2000u) << status;
+    EXPECT_GT(count(hue), 2000u) << VerdictName(status);
     for (Hue other : {Hue::kRed, Hue::kYellow, Hue::kGreen, Hue::kPurple, Hue::kBlue, Hue::kOther}) {
       if (other == hue) continue;
-      EXPECT_EQ(count(other), 0u) << status << " shows hue " << int(other);
+      EXPECT_EQ(count(other), 0u) << VerdictName(status) << " shows hue " << int(other);
     }
   }
 }
 
 TEST(PatchScene, UnknownStatusIsGreyAndGreyCloudHasNoColour) {
   PatchSceneSpec spec = BaseSpec();
-  spec.patches.push_back({PatchOnPlane(330, 300, BoundaryType::kCircle, {3.0, 3.0}, {0.1, 0.1}), "fit_failed"});
+  spec.patches.push_back({PatchOnPlane(330, 300, BoundaryType::kCircle, {3.0, 3.0}, {0.1, 0.1}), FitStatus::kTooFewPoints});
   PatchSceneInfo info;
   const RgbImage img = RenderPatchScene(spec, &info);
   EXPECT_EQ(info.other, 1u);
@@ -160,7 +160,7 @@ double RedRowSpanShare(const RgbImage& img, size_t* red_pixels = nullptr) {
 
 TEST(PatchScene, PictureIsNotBlankAndPatchesAreSolid) {
   PatchSceneSpec spec = BaseSpec();
-  spec.patches.push_back({PatchOnPlane(330, 300, BoundaryType::kEllipse, {2.0, 3.0}, {0.12, 0.08}), "valid"});
+  spec.patches.push_back({PatchOnPlane(330, 300, BoundaryType::kEllipse, {2.0, 3.0}, {0.12, 0.08}), FitStatus::kOk});
   PatchSceneInfo info;
   const RgbImage img = RenderPatchScene(spec, &info);
   EXPECT_EQ(info.points, size_t(620) * 480);  // All but the NaN band.
@@ -191,10 +191,10 @@ TEST(PatchScene, AllStatusesWithLegendAndThreeQuarterView) {
   spec.cloud = PlaneCloud();
   spec.title = "synthetic tilted plane, 4 patches";
   spec.patches = {
-      {PatchOnPlane(200, 330, BoundaryType::kEllipse, {2.0, 4.0}, {0.10, 0.07}), "valid"},
-      {PatchOnPlane(450, 340, BoundaryType::kCircle, {3.0, 3.0}, {0.08, 0.08}), "rejected_curvature"},
-      {PatchOnPlane(260, 190, BoundaryType::kRectangle, {0.0, 5.0}, {0.10, 0.06}), "rejected_residual"},
-      {PatchOnPlane(430, 180, BoundaryType::kEllipse, {-2.0, 3.0}, {0.09, 0.06}), "rejected_coverage"}};
+      {PatchOnPlane(200, 330, BoundaryType::kEllipse, {2.0, 4.0}, {0.10, 0.07}), FitStatus::kOk},
+      {PatchOnPlane(450, 340, BoundaryType::kCircle, {3.0, 3.0}, {0.08, 0.08}), FitStatus::kRejectedCurvature},
+      {PatchOnPlane(260, 190, BoundaryType::kRectangle, {0.0, 5.0}, {0.10, 0.06}), FitStatus::kRejectedResidual},
+      {PatchOnPlane(430, 180, BoundaryType::kEllipse, {-2.0, 3.0}, {0.09, 0.06}), FitStatus::kRejectedCoverage}};
   const std::string front = ArtefactPath("scene_all_statuses.png");
   const PatchSceneInfo info = WritePatchScene(front, spec);
   std::printf("artefact: %s\n", front.c_str());
@@ -242,7 +242,7 @@ TEST(PatchScene, BadSpecIsAClearError) {
   spec = BaseSpec();
   Patch bad = PatchOnPlane(330, 300, BoundaryType::kEllipse, {1, 1}, {0.1, 0.1});
   bad.k.x() = NAN;
-  spec.patches.push_back({bad, "valid"});
+  spec.patches.push_back({bad, FitStatus::kOk});
   try {
     RenderPatchScene(spec);
     FAIL() << "NaN patch accepted";

@@ -21,7 +21,7 @@ Summary FromMoments(double mean, double std) {
 
 // Known answer: the "man" rows of the paper's Table I give its thresholds (Sec. III, IV-B).
 TEST(Thresholds, PaperTableOneManRowsGiveThePaperThresholds) {
-  const ThresholdValues t = ThresholdsFromSummaries(FromMoments(4.95, 3.45), FromMoments(12.34, 7.54),
+  const Thresholds t = ThresholdsFromSummaries(FromMoments(4.95, 3.45), FromMoments(12.34, 7.54),
                                                     FromMoments(-1.91, 3.89), FromMoments(4.62, 5.02));
   EXPECT_NEAR(t.don_max_deg, 15.3, 0.05);
   EXPECT_NEAR(t.dong_max_deg, 35.0, 0.05);

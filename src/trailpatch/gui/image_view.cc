@@ -1,5 +1,7 @@
 #include "trailpatch/gui/image_view.h"
 
+#include "trailpatch/patch/status.h"
+
 #include <QMouseEvent>
 #include <QPainter>
 #include <QPainterPath>
@@ -63,15 +65,8 @@ QImage DepthToQImage(const DepthImage& d) {
 
 // Green for a valid patch; each rejection its own colour (README "The annotate window").
 QColor StatusColor(FitStatus s) {
-  switch (s) {
-    case FitStatus::kOk: return QColor(0, 230, 0);
-    case FitStatus::kRejectedCurvature: return QColor(255, 140, 0);
-    case FitStatus::kRejectedResidual: return QColor(230, 0, 0);
-    case FitStatus::kRejectedCoverage: return QColor(220, 0, 220);
-    case FitStatus::kDepthJump: return QColor(0, 120, 255);
-    case FitStatus::kNotConverged: return QColor(255, 230, 0);
-    default: return QColor(150, 150, 150);
-  }
+  const StatusColour c = ColourOfStatus(s);  // One colour per status (patch/status.h).
+  return QColor(c.r, c.g, c.b);
 }
 
 QColor FootColor(Foot f) {

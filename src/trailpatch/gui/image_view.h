@@ -21,7 +21,7 @@ namespace trailpatch {
 QImage ToQImage(const RgbImage& img);
 // Depth colourised near = warm, far = cool over the frame's 2nd..98th percentile; invalid black.
 QImage DepthToQImage(const DepthImage& d);
-// Green for a valid patch; each rejection its own colour (README "The annotate window").
+// A status's colour: the one the report's 3D scene draws it with (patch/status.h, the slides').
 QColor StatusColor(FitStatus s);
 QColor FootColor(Foot f);
 

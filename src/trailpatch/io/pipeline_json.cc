@@ -26,13 +26,13 @@ Json SummaryToJson(const AutoRunSummary& s) {
               {"rejected_residual", s.rejected_residual},
               {"rejected_coverage", s.rejected_coverage},
               {"fit_failed", s.fit_failed},
-              {"dropped_fraction", s.dropped_fraction}};
+              {"dropped_fraction", s.dropped_fraction()}};
 }
 
 }  // namespace
 
 void AddPatchFitFields(const PatchFit& fit, Json* j) {
-  if (AutoStatusFromFit(fit.status) == AutoPatchStatus::kFitFailed) return;
+  if (!FitHasPatch(fit.status)) return;
   const Patch& patch = fit.patch;
   (*j)["kmin"] = patch.kmin();
   (*j)["kmax"] = patch.kmax();
@@ -50,13 +50,13 @@ void AddPatchFitFields(const PatchFit& fit, Json* j) {
 Json AutoPatchToJson(const AutoPatch& p) {
   Json j = {{"frame", p.frame},
             {"pixel", {p.pixel.x(), p.pixel.y()}},
-            {"status", ToString(p.status)},
+            {"status", VerdictName(p.fit.status)},
             {"fit_status", FitStatusName(p.fit.status)},
             {"don_deg", p.seed_don_deg},
             {"dong_deg", p.seed_dong_deg},
             {"neighbourhood_points", p.neighbourhood_points},
             {"iterations", p.fit.iterations}};
-  if (p.status != AutoPatchStatus::kFitFailed) j["patch_dong_deg"] = p.patch_dong_deg;
+  if (FitHasPatch(p.fit.status)) j["patch_dong_deg"] = p.patch_dong_deg;
   AddPatchFitFields(p.fit, &j);
   return j;
 }
@@ -68,6 +68,7 @@ Json TimingsToJson(const StageTimings& t) {
 }
 
 Json SeedCountsToJson(const FrameResult& r) {
+  const StatusCounts c = r.Counts();
   return Json{{"valid_points_D", r.counts.valid_points},
               {"in_roi", r.counts.roi_seeds},
               {"removed_no_normal", r.counts.no_normal},
@@ -77,11 +78,11 @@ Json SeedCountsToJson(const FrameResult& r) {
               {"removed_subsample", r.subsampled_out},
               {"removed_no_neighbourhood", r.no_neighbourhood},
               {"fitted", r.patches.size()},
-              {"valid", r.CountStatus(AutoPatchStatus::kValid)},
-              {"rejected_curvature", r.CountStatus(AutoPatchStatus::kRejectedCurvature)},
-              {"rejected_residual", r.CountStatus(AutoPatchStatus::kRejectedResidual)},
-              {"rejected_coverage", r.CountStatus(AutoPatchStatus::kRejectedCoverage)},
-              {"fit_failed", r.CountStatus(AutoPatchStatus::kFitFailed)}};
+              {"valid", c.valid},
+              {"rejected_curvature", c.rejected_curvature},
+              {"rejected_residual", c.rejected_residual},
+              {"rejected_coverage", c.rejected_coverage},
+              {"fit_failed", c.fit_failed}};
 }
 
 Json FrameResultToJson(const FrameResult& r) {

@@ -15,9 +15,9 @@ Json HistogramToJson(const Histogram& h) {
 }
 
 Json DropCountsToJson(const DropCounts& d) {
-  const double n = static_cast<double>(std::max<size_t>(d.fitted(), 1));
+  const double n = static_cast<double>(std::max<size_t>(d.validated(), 1));
   auto reason = [n](size_t count) { return Json{{"count", count}, {"fraction", count / n}}; };
-  return Json{{"fitted", d.fitted()},
+  return Json{{"fitted", d.validated()},
               {"valid", d.valid},
               {"dropped_fraction", d.dropped_fraction()},
               {"by_reason",
@@ -64,7 +64,7 @@ Json ThresholdsToJson(const ThresholdsResult& t) {
     human.push_back({{"file", f.file}, {"content_hash", f.content_hash}});
   Json source = {{"human", human}};
   if (!t.source.config.empty()) source["config"] = t.source.config;
-  const ThresholdValues& v = t.values;
+  const Thresholds& v = t.values;
   return Json{{"don_max_deg", v.don_max_deg}, {"dong_max_deg", v.dong_max_deg},
               {"kmin_min", v.kmin_min},       {"kmax_max", v.kmax_max},
               {"source", source},             {"statistics", stats}};

@@ -3,5 +3,5 @@
 # concept: fit_internal.h.
 trailpatch_add_library(trailpatch_patch
   SRCS patch.cc fit.cc fit_options.cc initial_guess.cc vertex_models.cc ray_jet.cc bounds.cc
-       covariance.cc fit_option_tables.cc
+       covariance.cc fit_option_tables.cc status.cc
   PUBLIC_DEPS trailpatch_geometry trailpatch_util Eigen3::Eigen)

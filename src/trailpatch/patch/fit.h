@@ -141,6 +141,7 @@
 #include <vector>
 
 #include "trailpatch/patch/patch.h"
+#include "trailpatch/patch/thresholds.h"
 
 namespace trailpatch {
 
@@ -336,8 +337,8 @@ double RectangleQuantile(double probability);
 
 // Steps 13-15 (the paper's values; ICRA 2013 / slides for coverage).
 struct ValidationOptions {
-  double min_curvature_per_m = -13.6;  // [1/m] Step 13: reject kmin below.
-  double max_curvature_per_m = 19.7;   // [1/m] Step 13: reject kmax above.
+  double min_curvature_per_m = Thresholds().kmin_min;  // [1/m] Step 13: reject kmin below.
+  double max_curvature_per_m = Thresholds().kmax_max;  // [1/m] Step 13: reject kmax above.
   double max_residual_rms_m = 0.01;    // [m] Step 14: d_max.
   // Step 15 ("could also be applied ... but we did not integrate it here yet"): off reproduces the
   // paper's pipeline exactly.

@@ -56,15 +56,7 @@ AutoRunTimings Timings(const StageSamples& s, int threads, double wall_s, size_t
 void Count(const FrameResult& r, AutoRunSummary* s) {
   ++s->frames_processed;
   s->patches_fitted += r.patches.size();
-  for (const auto& p : r.patches) {
-    switch (p.status) {
-      case AutoPatchStatus::kValid: ++s->valid; break;
-      case AutoPatchStatus::kRejectedCurvature: ++s->rejected_curvature; break;
-      case AutoPatchStatus::kRejectedResidual: ++s->rejected_residual; break;
-      case AutoPatchStatus::kRejectedCoverage: ++s->rejected_coverage; break;
-      case AutoPatchStatus::kFitFailed: ++s->fit_failed; break;
-    }
-  }
+  for (const auto& p : r.patches) s->Add(p.fit.status);
 }
 
 }  // namespace
@@ -74,7 +66,7 @@ AutoRun RunAuto(const Recording& rec, const AutoRunOptions& o) {
   out.version = o.version;
   out.options = o.pipeline;
   out.thresholds = o.thresholds;
-  if (o.thresholds) o.thresholds->ApplyTo(&out.options);
+  if (o.thresholds) ApplyThresholds(o.thresholds->values, &out.options);
   std::string why;
   if (!out.options.Check(&why)) throw Error("pipeline options: " + why);
   std::vector<size_t> frames = o.frames;
@@ -118,9 +110,6 @@ AutoRun RunAuto(const Recording& rec, const AutoRunOptions& o) {
     out.frames.push_back(std::move(slots[k].result));
   }
   s.bad_frames = out.bad_frames.size();
-  const size_t rejected = s.rejected_curvature + s.rejected_residual + s.rejected_coverage;
-  const size_t validated = s.valid + rejected;
-  s.dropped_fraction = validated ? static_cast<double>(rejected) / validated : 0.0;
   out.timings = Timings(samples, o.threads, wall_s, s.valid);
   return out;
 }

@@ -16,7 +16,7 @@ namespace trailpatch {
 
 struct AutoRunOptions {
   PipelineOptions pipeline;
-  std::optional<Thresholds> thresholds;  // Applied over `pipeline` when set.
+  std::optional<ThresholdsFile> thresholds;  // Applied over `pipeline` when set.
   std::vector<size_t> frames;            // Indices to process (sorted); empty = all.
   int threads = 0;                       // 0 = all cores.
   bool progress = true;                  // A progress bar when stderr is a terminal.
@@ -37,13 +37,11 @@ struct AutoRunInput {
 };
 
 // Counts over the whole run (P.json's "summary").
-struct AutoRunSummary {
+// The patches by verdict are its StatusCounts (patch/status.h).
+struct AutoRunSummary : StatusCounts {
   size_t frames_requested = 0, frames_processed = 0;
   size_t frames_without_gravity = 0, bad_frames = 0;
-  size_t patches_fitted = 0, valid = 0;
-  size_t rejected_curvature = 0, rejected_residual = 0, rejected_coverage = 0, fit_failed = 0;
-  // The paper's "dropped" rate: patches removed by the validation checks over all validated.
-  double dropped_fraction = 0;
+  size_t patches_fitted = 0;
 };
 
 struct BadFrame {
@@ -69,7 +67,7 @@ struct AutoRun {
   std::string version;  // Program version.
   AutoRunInput input;
   PipelineOptions options;                // Resolved (thresholds applied).
-  std::optional<Thresholds> thresholds;   // As given.
+  std::optional<ThresholdsFile> thresholds;   // As given.
   AutoRunSummary summary;
   std::vector<BadFrame> bad_frames;
   std::vector<FrameResult> frames;        // Frame order, bad frames left out; timings inside.

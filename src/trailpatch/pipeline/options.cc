@@ -72,36 +72,37 @@ PipelineOptions PipelineOptions::FromJsonFile(const std::string& path) {
   return o;
 }
 
-Json Thresholds::ToJson() const {
-  return Json{{"don_max_deg", don_max_deg},
-              {"dong_max_deg", dong_max_deg},
-              {"kmin_min", kmin_min},
-              {"kmax_max", kmax_max},
+void ApplyThresholds(const Thresholds& t, PipelineOptions* o) {
+  o->saliency.don_max_deg = t.don_max_deg;
+  o->saliency.dong_max_deg = t.dong_max_deg;
+  o->validation.min_curvature_per_m = t.kmin_min;
+  o->validation.max_curvature_per_m = t.kmax_max;
+}
+
+Json ThresholdsFile::ToJson() const {
+  return Json{{"don_max_deg", values.don_max_deg},
+              {"dong_max_deg", values.dong_max_deg},
+              {"kmin_min", values.kmin_min},
+              {"kmax_max", values.kmax_max},
               {"source", source}};
 }
 
-Thresholds Thresholds::FromJsonFile(const std::string& path) {
+ThresholdsFile ThresholdsFile::Read(const std::string& path) {
   const Json j = ReadJsonFile(path);
   const JsonReader r(j, path);
   r.RejectUnknownKeys({"don_max_deg", "dong_max_deg", "kmin_min", "kmax_max", "source",
                        "statistics"});
-  Thresholds t;
+  ThresholdsFile f;
+  Thresholds& t = f.values;
   t.don_max_deg = r["don_max_deg"].Number();
   t.dong_max_deg = r["dong_max_deg"].Number();
   t.kmin_min = r["kmin_min"].Number();
   t.kmax_max = r["kmax_max"].Number();
-  if (r.Has("source")) t.source = r["source"].json();
+  if (r.Has("source")) f.source = r["source"].json();
   if (!(t.don_max_deg > 0 && t.don_max_deg <= 180)) r["don_max_deg"].Fail("expected (0, 180] degrees");
   if (!(t.dong_max_deg > 0 && t.dong_max_deg <= 180)) r["dong_max_deg"].Fail("expected (0, 180] degrees");
   if (!(t.kmin_min < t.kmax_max)) r["kmin_min"].Fail("expected kmin_min < kmax_max");
-  return t;
-}
-
-void Thresholds::ApplyTo(PipelineOptions* o) const {
-  o->saliency.don_max_deg = don_max_deg;
-  o->saliency.dong_max_deg = dong_max_deg;
-  o->validation.min_curvature_per_m = kmin_min;
-  o->validation.max_curvature_per_m = kmax_max;
+  return f;
 }
 
 }  // namespace trailpatch

@@ -46,7 +46,7 @@ struct PipelineOptions {
   // smoothing, a 5x5 discontinuity-preserving mean depth; 0: none (paper).
   int patch_smoothing_px = kAccurateSmoothingPx;
   FitOptions fit = AccurateFitOptions();  // Step 12 (centre kRay; the paper profile: kAuto).
-  ValidationOptions validation;         // Steps 13-15 (kappa in [-13.6, 19.7] 1/m, d_max 0.01 m).
+  ValidationOptions validation;         // Steps 13-15 (kappa: patch/thresholds.h; d_max 0.01 m).
   uint64_t seed = 1;                    // Steps 10-11 randomness (deterministic per frame).
 
   // The options of a profile: "accurate" (the default-constructed options) or "paper". Throws
@@ -64,17 +64,17 @@ struct PipelineOptions {
   static PipelineOptions FromJsonFile(const std::string& path);
 };
 
-// Section IV-B thresholds, as written by `trailpatch thresholds`.
-struct Thresholds {
-  double don_max_deg = 15.0;   // phi_d
-  double dong_max_deg = 35.0;  // phi_g
-  double kmin_min = -13.6;     // kappa_min [1/m]
-  double kmax_max = 19.7;      // kappa_max [1/m]
-  Json source = Json::object();  // Where they came from.
+// Sets phi_d, phi_g (saliency) and kappa_min, kappa_max (validation) of `options`.
+void ApplyThresholds(const Thresholds& thresholds, PipelineOptions* options);
 
-  Json ToJson() const;
-  static Thresholds FromJsonFile(const std::string& path);
-  void ApplyTo(PipelineOptions* options) const;
+// A thresholds file as `trailpatch thresholds` writes it: the values and where they came from.
+struct ThresholdsFile {
+  Thresholds values;
+  Json source = Json::object();
+
+  Json ToJson() const;  // {"don_max_deg", "dong_max_deg", "kmin_min", "kmax_max", "source"}.
+  // Throws Error naming the file and the field; its "statistics" are accepted and ignored.
+  static ThresholdsFile Read(const std::string& path);
 };
 
 }  // namespace trailpatch

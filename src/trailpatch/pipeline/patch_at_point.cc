@@ -4,11 +4,6 @@
 
 namespace trailpatch {
 
-bool FitHasPatch(FitStatus s) {
-  return s == FitStatus::kOk || s == FitStatus::kRejectedCurvature ||
-         s == FitStatus::kRejectedResidual || s == FitStatus::kRejectedCoverage;
-}
-
 PointPatch PatchAtPoint(const DepthImage& depth, const Intrinsics& intrinsics,
                         const Eigen::Vector3f& centre, const Eigen::Vector3d& anchor,
                         const Eigen::Vector3d& gravity_in_cam, uint64_t stream,

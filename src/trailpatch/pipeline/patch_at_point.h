@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "trailpatch/patch/fit.h"
+#include "trailpatch/patch/status.h"
 #include "trailpatch/saliency/neighbourhood.h"
 #include "trailpatch/sensor/frame.h"
 
@@ -40,8 +41,5 @@ PointPatch PatchAtPoint(const DepthImage& depth, const Intrinsics& intrinsics,
                         const Eigen::Vector3d& gravity_in_cam, uint64_t stream,
                         const PatchAtPointOptions& options,
                         std::vector<Eigen::Vector3d>* scratch = nullptr);
-
-// A fit that produced a patch: valid, or rejected by the curvature, residual or coverage test.
-bool FitHasPatch(FitStatus status);
 
 }  // namespace trailpatch

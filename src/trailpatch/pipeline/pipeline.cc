@@ -25,27 +25,6 @@ uint64_t Stream(size_t frame, uint64_t purpose, size_t index) {
 
 }  // namespace
 
-const char* ToString(AutoPatchStatus s) {
-  switch (s) {
-    case AutoPatchStatus::kValid: return "valid";
-    case AutoPatchStatus::kRejectedCurvature: return "rejected_curvature";
-    case AutoPatchStatus::kRejectedResidual: return "rejected_residual";
-    case AutoPatchStatus::kRejectedCoverage: return "rejected_coverage";
-    case AutoPatchStatus::kFitFailed: return "fit_failed";
-  }
-  return "fit_failed";
-}
-
-AutoPatchStatus AutoStatusFromFit(FitStatus s) {
-  switch (s) {
-    case FitStatus::kOk: return AutoPatchStatus::kValid;
-    case FitStatus::kRejectedCurvature: return AutoPatchStatus::kRejectedCurvature;
-    case FitStatus::kRejectedResidual: return AutoPatchStatus::kRejectedResidual;
-    case FitStatus::kRejectedCoverage: return AutoPatchStatus::kRejectedCoverage;
-    default: return AutoPatchStatus::kFitFailed;
-  }
-}
-
 PatchAtPointOptions StageFourOptions(const PipelineOptions& o) {
   PatchAtPointOptions s;
   s.neighbourhood = o.neighbourhood;
@@ -56,9 +35,10 @@ PatchAtPointOptions StageFourOptions(const PipelineOptions& o) {
   return s;
 }
 
-int FrameResult::CountStatus(AutoPatchStatus s) const {
-  return static_cast<int>(std::count_if(patches.begin(), patches.end(),
-                                        [&](const AutoPatch& p) { return p.status == s; }));
+StatusCounts FrameResult::Counts() const {
+  StatusCounts c;
+  for (const AutoPatch& p : patches) c.Add(p.fit.status);
+  return c;
 }
 
 FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
@@ -134,7 +114,6 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
     p.seed_dong_deg = s.dong_deg;
     p.neighbourhood_points = pp.neighbourhood_points;
     p.fit = std::move(pp.fit);
-    p.status = AutoStatusFromFit(p.fit.status);
     p.patch_dong_deg = pp.patch_dong_deg;
     r.patches.push_back(std::move(p));
   }

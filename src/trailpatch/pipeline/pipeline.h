@@ -22,17 +22,12 @@
 
 namespace trailpatch {
 
-// The pipeline's per-patch verdict.
-enum class AutoPatchStatus { kValid, kRejectedCurvature, kRejectedResidual, kRejectedCoverage, kFitFailed };
-const char* ToString(AutoPatchStatus s);  // valid, rejected_curvature, rejected_residual, ...
-AutoPatchStatus AutoStatusFromFit(FitStatus s);
-
 struct AutoPatch {
   size_t frame = 0;
   Eigen::Vector2f pixel = Eigen::Vector2f::Zero();  // [px] Seed, full resolution.
   Eigen::Vector3f seed_point = Eigen::Vector3f::Zero();  // [m] D's point of the seed.
-  AutoPatchStatus status = AutoPatchStatus::kFitFailed;
-  PatchFit fit;               // Its status says why a fit failed ("fit_status" in JSON).
+  // Its status is the patch's (patch/status.h): "fit_status" in JSON, its verdict "status".
+  PatchFit fit;
   // The saliency measures at the seed: what steps 8-9 tested, so every valid patch lies within
   // phi_d and phi_g by construction (the paper's footnote 10 for the "auto" rows of Table I).
   double seed_don_deg = 0;    // [deg] angle(N, N_s), step 8 ("don_deg" in P.json).
@@ -62,7 +57,7 @@ struct FrameResult {
   std::vector<AutoPatch> patches;  // Steps 11-15, in seed raster order.
   StageTimings timings;      // Wall clock; NOT part of the deterministic JSON.
 
-  int CountStatus(AutoPatchStatus s) const;
+  StatusCounts Counts() const;  // The patches by verdict.
 };
 
 // Stage IV's options within the pipeline's (the neighbourhood's seed is the pipeline's).

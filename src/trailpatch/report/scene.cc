@@ -94,11 +94,15 @@ void DrawLegend(cv::Mat& img, const PatchSceneSpec& spec, const PatchSceneInfo& 
     std::string text;
   };
   std::vector<Entry> entries = {
-      {kSceneValid, "valid (" + std::to_string(info.valid) + ")"},
-      {kSceneCurvature, "rejected: curvature (" + std::to_string(info.rejected_curvature) + ")"},
-      {kSceneResidual, "rejected: residual (" + std::to_string(info.rejected_residual) + ")"},
-      {kSceneCoverage, "rejected: coverage (" + std::to_string(info.rejected_coverage) + ")"}};
-  if (info.other > 0) entries.push_back({kSceneOther, "other (" + std::to_string(info.other) + ")"});
+      {SceneStatusColour(FitStatus::kOk), "valid (" + std::to_string(info.valid) + ")"},
+      {SceneStatusColour(FitStatus::kRejectedCurvature),
+       "rejected: curvature (" + std::to_string(info.rejected_curvature) + ")"},
+      {SceneStatusColour(FitStatus::kRejectedResidual),
+       "rejected: residual (" + std::to_string(info.rejected_residual) + ")"},
+      {SceneStatusColour(FitStatus::kRejectedCoverage),
+       "rejected: coverage (" + std::to_string(info.rejected_coverage) + ")"}};
+  if (info.other > 0)
+    entries.push_back({SceneStatusColour(FitStatus::kTooFewPoints), "other (" + std::to_string(info.other) + ")"});
   const int sq = int(std::lround(16 * s)), pad = int(std::lround(8 * s));
   const int row_h = std::max(sq, th) + int(std::lround(6 * s));
   int text_w = 0;
@@ -123,12 +127,9 @@ void DrawLegend(cv::Mat& img, const PatchSceneSpec& spec, const PatchSceneInfo& 
 
 }  // namespace
 
-Rgb8 SceneStatusColour(const std::string& status) {
-  if (status == kSceneStatusValid) return kSceneValid;
-  if (status == kSceneStatusCurvature) return kSceneCurvature;
-  if (status == kSceneStatusResidual) return kSceneResidual;
-  if (status == kSceneStatusCoverage) return kSceneCoverage;
-  return kSceneOther;
+Rgb8 SceneStatusColour(FitStatus status) {
+  const StatusColour c = ColourOfStatus(status);
+  return {c.r, c.g, c.b};
 }
 
 bool PatchSceneSpec::Check(std::string* why) const {
@@ -296,11 +297,13 @@ void AddPatchActors(const PatchSceneSpec& spec, const Eigen::Vector3d& eye, doub
   const PatchMeshArrays arrays{mesh_points, mesh_normals, mesh_colours, mesh_tris, rim_points, rim_colours, rim_lines};
   for (const ScenePatch& sp : spec.patches) {
     const Rgb8 colour = SceneStatusColour(sp.status);
-    if (sp.status == kSceneStatusValid) ++info->valid;
-    else if (sp.status == kSceneStatusCurvature) ++info->rejected_curvature;
-    else if (sp.status == kSceneStatusResidual) ++info->rejected_residual;
-    else if (sp.status == kSceneStatusCoverage) ++info->rejected_coverage;
-    else ++info->other;
+    switch (sp.status) {
+      case FitStatus::kOk: ++info->valid; break;
+      case FitStatus::kRejectedCurvature: ++info->rejected_curvature; break;
+      case FitStatus::kRejectedResidual: ++info->rejected_residual; break;
+      case FitStatus::kRejectedCoverage: ++info->rejected_coverage; break;
+      default: ++info->other; break;
+    }
     report_internal::AppendPatchMesh(sp.patch, colour, spec.patch_grid, spec.patch_offset_m, pixel_per_m, eye,
                                      arrays);
   }

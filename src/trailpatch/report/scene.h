@@ -16,29 +16,19 @@
 
 #include "trailpatch/codec/image.h"
 #include "trailpatch/patch/patch.h"
+#include "trailpatch/patch/status.h"
 #include "trailpatch/sensor/organized_cloud.h"
 
 namespace trailpatch {
 
-// The statuses the pipeline writes (pipeline.h AutoPatchStatus names); anything else is grey.
-constexpr const char* kSceneStatusValid = "valid";
-constexpr const char* kSceneStatusCurvature = "rejected_curvature";
-constexpr const char* kSceneStatusResidual = "rejected_residual";
-constexpr const char* kSceneStatusCoverage = "rejected_coverage";
-
-// Slides' colours (RGB). Tests look for these hues in the picture.
-constexpr Rgb8 kSceneValid{220, 20, 20};        // Red.
-constexpr Rgb8 kSceneCurvature{250, 215, 0};    // Yellow.
-constexpr Rgb8 kSceneResidual{140, 40, 200};    // Purple.
-constexpr Rgb8 kSceneCoverage{20, 170, 50};     // Green.
-constexpr Rgb8 kSceneOther{150, 150, 150};      // Grey: any other status (e.g. "fit_failed").
 constexpr Rgb8 kSceneBackground{255, 255, 255};
-// The colour of a status string.
-Rgb8 SceneStatusColour(const std::string& status);
+// A status's colour (patch/status.h ColourOfStatus: the slides'). Tests look for these hues.
+Rgb8 SceneStatusColour(FitStatus status);
 
 struct ScenePatch {
-  Patch patch;         // World frame = the cloud's camera optical frame [m].
-  std::string status;  // "valid", "rejected_curvature", "rejected_residual", "rejected_coverage".
+  Patch patch;  // World frame = the cloud's camera optical frame [m].
+  // Valid or rejected by steps 13-15 (a failed fit has no patch to draw; any other is grey).
+  FitStatus status = FitStatus::kOk;
 };
 
 struct PatchSceneSpec {

@@ -2,7 +2,7 @@
 # Eigen only: PCL appears in the tests and benchmarks, as the oracle and the baseline.
 trailpatch_add_library(trailpatch_saliency
   SRCS bilateral.cc downsample.cc preprocess.cc normals.cc saliency.cc neighbourhood.cc
-  PUBLIC_DEPS trailpatch_sensor)
+  PUBLIC_DEPS trailpatch_sensor trailpatch_patch)
 # sqrt and selects in the batched normal solver (normal_batch.h) vectorise only without errno /
 # FP-trap semantics, which nothing here relies on. No FMA contraction: the SSE2 and AVX2 clones of
 # the solver (and -march=native builds) then give bit-identical normals.

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "trailpatch/patch/thresholds.h"
 #include "trailpatch/saliency/normals.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/sensor/organized_cloud.h"
@@ -43,8 +44,8 @@ struct SaliencyOptions {
   FixationOptions fixation;  // Stage II.
   NormalOptions normals;     // Step 7.
   // [deg] phi_d, phi_g: the human-selected patches' mean + 3 sigma (paper Sec. IV-B).
-  double don_max_deg = 15.0;   // Step 8: keep N . N_s >= cos(phi_d).
-  double dong_max_deg = 35.0;  // Step 9: keep -N . g >= cos(phi_g).
+  double don_max_deg = Thresholds().don_max_deg;    // Step 8: keep N . N_s >= cos(phi_d).
+  double dong_max_deg = Thresholds().dong_max_deg;  // Step 9: keep -N . g >= cos(phi_g).
   bool Check(std::string* why = nullptr) const;
   static const OptionTableOf<SaliencyOptions>& Table();  // Names, units, ranges (util/option_table.h).
 };

@@ -149,7 +149,7 @@ std::vector<ReportInput> RunHumans(const Config& config, const std::string& out_
 }
 
 // Auto on the frames the footsteps are on: DIR/auto/NAME.json (+ .timings.json).
-std::vector<ReportInput> RunAutos(const Config& config, const Thresholds& thresholds,
+std::vector<ReportInput> RunAutos(const Config& config, const ThresholdsFile& thresholds,
                                   const std::string& out_dir, const ExperimentOptions& eo,
                                   ExperimentResult* result) {
   std::vector<ReportInput> autos;
@@ -227,11 +227,11 @@ ExperimentResult RunExperiment(const std::string& config_path, const std::string
 
   // Thresholds: derived from the human patches, or the config's proposal (issue 7).
   WriteJsonFile(out_dir + "/thresholds.json", ThresholdsToJson(ComputeThresholds(man, sources)));
-  Thresholds thresholds = Thresholds::FromJsonFile(out_dir + "/thresholds.json");
+  ThresholdsFile thresholds = ThresholdsFile::Read(out_dir + "/thresholds.json");
   std::string thresholds_from = out_dir + "/thresholds.json";
   if (c.Has("thresholds")) {
     thresholds_from = Resolve(config.dir, c["thresholds"].String());
-    thresholds = Thresholds::FromJsonFile(thresholds_from);
+    thresholds = ThresholdsFile::Read(thresholds_from);
   }
   result.thresholds_used = thresholds;
   result.thresholds_from = thresholds_from;

@@ -37,7 +37,7 @@ struct ExperimentResult {
   size_t human_patches = 0;       // Human patches with a fitted patch, over every recording.
   size_t auto_frames = 0;         // Frames auto processed.
   size_t auto_valid_patches = 0;
-  Thresholds thresholds_used;
+  ThresholdsFile thresholds_used;
   std::string thresholds_from;    // The file they came from.
   std::string report;             // DIR/report/index.html.
   ReportResult report_result;

@@ -55,24 +55,17 @@ void FitFrameFootsteps(const Recording& rec, const AnnotationFile& ann, long lon
   for (size_t i : steps) {
     const Footstep& s = ann.footsteps[i];
     FootstepPatch fp = FitFootstepPatch(prepared, s.pixel, static_cast<uint64_t>(s.id), fo);
-    const AutoPatchStatus status = AutoStatusFromFit(fp.fit.status);
-    if (status == AutoPatchStatus::kFitFailed || !fp.has_patch_dong) {
+    if (!FitHasPatch(fp.fit.status) || !fp.has_patch_dong) {
       (*failure)[i] = std::string(FitStatusName(fp.fit.status)) + (fp.note.empty() ? "" : ": " + fp.note);
       continue;
     }
-    (*patches)[i] = HumanPatch{s, status, std::move(fp)};
+    (*patches)[i] = HumanPatch{s, std::move(fp)};
   }
 }
 
 void Count(const HumanPatch& p, HumanRunSummary* s) {
   ++s->fitted;
-  switch (p.status) {
-    case AutoPatchStatus::kValid: ++s->valid; break;
-    case AutoPatchStatus::kRejectedCurvature: ++s->rejected_curvature; break;
-    case AutoPatchStatus::kRejectedResidual: ++s->rejected_residual; break;
-    case AutoPatchStatus::kRejectedCoverage: ++s->rejected_coverage; break;
-    case AutoPatchStatus::kFitFailed: break;  // Listed as failed instead.
-  }
+  s->Add(p.patch.fit.status);  // A patch, never fit_failed (those are listed as failed).
   s->without_don += !p.patch.has_don;
 }
 
@@ -86,7 +79,7 @@ Json HumanPatchToJson(const HumanPatch& p) {
             {"trail", s.trail},
             {"pass", s.pass},
             {"foot", FootName(s.foot)},
-            {"status", ToString(p.status)},
+            {"status", VerdictName(fp.fit.status)},
             {"fit_status", FitStatusName(fp.fit.status)},
             {"dong_deg", fp.patch_dong_deg},
             {"neighbourhood_points", fp.neighbourhood_points},

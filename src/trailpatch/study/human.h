@@ -28,8 +28,7 @@ struct HumanRunOptions {
 // One annotated footstep whose fit produced a patch (valid or rejected by steps 13-15).
 struct HumanPatch {
   Footstep footstep;
-  AutoPatchStatus status = AutoPatchStatus::kFitFailed;
-  FootstepPatch patch;  // Its fit, DoNG (has_dong is true) and DoN (when has_don).
+  FootstepPatch patch;  // Its fit (whose status is the patch's), patch DoNG and DoN (when has_don).
 };
 
 // A footstep that could not be fitted, and why (listed, never dropped).
@@ -47,9 +46,9 @@ struct HumanRunInput {
   std::string annotations_hash;
 };
 
-struct HumanRunSummary {
-  size_t footsteps = 0, fitted = 0, valid = 0;
-  size_t rejected_curvature = 0, rejected_residual = 0, rejected_coverage = 0;
+// The fitted patches by verdict are its StatusCounts (patch/status.h; fit_failed stays 0).
+struct HumanRunSummary : StatusCounts {
+  size_t footsteps = 0, fitted = 0;
   size_t without_don = 0, failed = 0;
 };
 

@@ -31,22 +31,9 @@ void MeasureSamples::Append(const MeasureSamples& o) {
   for (int i = 0; i < 4; ++i) values[i].insert(values[i].end(), o.values[i].begin(), o.values[i].end());
 }
 
-double DropCounts::dropped_fraction() const {
-  const size_t n = fitted();
-  return n ? static_cast<double>(n - valid) / n : 0.0;
-}
-
-void DropCounts::Add(const DropCounts& o) {
-  valid += o.valid;
-  rejected_curvature += o.rejected_curvature;
-  rejected_residual += o.rejected_residual;
-  rejected_coverage += o.rejected_coverage;
-  fit_failed += o.fit_failed;
-}
-
-ThresholdValues ThresholdsFromSummaries(const Summary& don, const Summary& dong,
-                                        const Summary& kmin, const Summary& kmax, double k) {
-  ThresholdValues t;
+Thresholds ThresholdsFromSummaries(const Summary& don, const Summary& dong, const Summary& kmin,
+                                   const Summary& kmax, double k) {
+  Thresholds t;
   t.don_max_deg = don.mean + k * don.std;
   t.dong_max_deg = dong.mean + k * dong.std;
   t.kmin_min = kmin.mean - k * kmin.std;

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "trailpatch/patch/status.h"
+#include "trailpatch/patch/thresholds.h"
 #include "trailpatch/stats/statistics.h"
 
 namespace trailpatch {
@@ -36,22 +38,12 @@ struct MeasureSamples {
 };
 
 // Dropped patches by reason over all validated ones (the paper: 1.4%, steps 13-14).
-struct DropCounts {
-  size_t valid = 0, rejected_curvature = 0, rejected_residual = 0, rejected_coverage = 0;
-  size_t fit_failed = 0;  // Not counted as "dropped": no patch was fitted.
-  size_t fitted() const { return valid + rejected_curvature + rejected_residual + rejected_coverage; }
-  double dropped_fraction() const;
-  void Add(const DropCounts& o);
-};
+using DropCounts = StatusCounts;
 
 // Sec. IV-B: phi_d = mean + 3 sigma of DoN, phi_g = mean + 3 sigma of DoNG,
 // kappa_min = mean - 3 sigma of kmin, kappa_max = mean + 3 sigma of kmax.
-struct ThresholdValues {
-  double don_max_deg = 0, dong_max_deg = 0, kmin_min = 0, kmax_max = 0;
-};
-ThresholdValues ThresholdsFromSummaries(const Summary& don, const Summary& dong,
-                                        const Summary& kmin, const Summary& kmax,
-                                        double sigmas = 3.0);
+Thresholds ThresholdsFromSummaries(const Summary& don, const Summary& dong, const Summary& kmin,
+                                   const Summary& kmax, double sigmas = 3.0);
 
 // Per-measure comparison of two samples (beyond the paper).
 struct Comparison {

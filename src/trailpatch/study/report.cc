@@ -81,7 +81,9 @@ SceneResult RenderScene(const ReportInput& a, const std::string& out_dir, const 
     const JsonReader p = patches.At(i);
     const std::string status = p["status"].String();
     if (status == "fit_failed") continue;
-    spec.patches.push_back({PatchFromFields(p), status});
+    FitStatus verdict = FitStatus::kTooFewPoints;  // Grey, should another verdict appear.
+    ParseVerdict(status, &verdict);
+    spec.patches.push_back({PatchFromFields(p), verdict});
     scene.patches[status]++;
   }
   WritePatchScene(out_dir + "/scene.png", spec);
@@ -265,7 +267,7 @@ std::string IndexHtml(const ReportOptions& o, const Inputs& in, const Table1& ta
        << " frames. trailpatch " << Html(o.version) << ", bootstrap seed " << o.seed << ".</p>\n";
   html << HtmlTable1(table);
   html << "<p>Dropped by the validation checks: <b>" << F(100.0 * in.drops.dropped_fraction(), 2)
-       << "%</b> of " << in.drops.fitted() << " fitted patches (curvature "
+       << "%</b> of " << in.drops.validated() << " fitted patches (curvature "
        << in.drops.rejected_curvature << ", residual " << in.drops.rejected_residual << ", coverage "
        << in.drops.rejected_coverage << "; the paper: 1.4%).</p>\n";
   html << HtmlTests(table);

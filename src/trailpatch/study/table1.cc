@@ -62,7 +62,7 @@ std::string Table1Markdown(const Table1& t) {
   }
   const DropCounts& d = t.dropped;
   out << "\nDropped by the validation checks: " << Fixed(100.0 * d.dropped_fraction(), 1) << "% of "
-      << d.fitted() << " fitted patches (curvature " << d.rejected_curvature << ", residual "
+      << d.validated() << " fitted patches (curvature " << d.rejected_curvature << ", residual "
       << d.rejected_residual << ", coverage " << d.rejected_coverage << ").\n\n";
   out << "| measure | KS D | KS p | Wasserstein | effect | median man [95% CI] | median auto [95% CI] | verdict |\n"
          "|---|---:|---:|---:|---:|---|---|---|\n";

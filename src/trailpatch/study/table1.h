@@ -34,9 +34,9 @@ struct ThresholdsSource {
 };
 
 // What `trailpatch thresholds` computes (read back by pipeline/options.h
-// Thresholds::FromJsonFile): the 3-sigma values and each measure's summary and histogram.
+// ThresholdsFile::Read): the 3-sigma values and each measure's summary and histogram.
 struct ThresholdsResult {
-  ThresholdValues values;
+  Thresholds values;
   std::array<Summary, kMeasures.size()> statistics;   // Indexed by Measure.
   std::array<Histogram, kMeasures.size()> histograms;
   ThresholdsSource source;
