@@ -67,8 +67,7 @@ int RunSynth(int argc, char** argv) {
   o.noise.sigma_b_per_m *= noise_scale;
   o.noise.disparity_step_px *= noise_scale;
   o.render.rgb = !args.Flag("no-rgb");
-  std::string why;
-  if (!o.Check(&why)) throw Error("trailpatch synth: " + why);
+  ThrowIfInvalid(o, "trailpatch synth");
 
   const SynthSummary s = GenerateSyntheticTrail(args.Get("out"), o);
   std::printf("trailpatch synth: %zu frames (%s terrain, seed %llu) in %.2f s: %.1f frames/s\n", s.frames,

@@ -22,3 +22,8 @@ add_subdirectory(annotation)
 add_subdirectory(io)
 add_subdirectory(study)
 add_subdirectory(report)
+
+# The README's module table against the CMakeLists, and a README in every module folder
+# (issue 15: documentation true to the code). Debian's interpreter, as scripts/test uses.
+add_test(NAME docs_module_table
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/module_docs_test.py ${PROJECT_SOURCE_DIR})

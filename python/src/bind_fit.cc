@@ -40,8 +40,7 @@ FitOptions FitOptionsFromDict(const py::dict& fields) {
 }
 
 void CheckOrThrow(const FitOptions& o, const std::string& where) {
-  std::string why;
-  if (!o.Check(&why)) ThrowError(where, 0, "options", why);
+  ThrowIfInvalid(o, "options", where);
 }
 
 void BindKinectNoiseModel(py::module_& m) {

@@ -4,8 +4,8 @@
 
 #include "test_util.h"
 #include "trailpatch/io/study_json.h"
-#include "trailpatch/study/measures.h"
-#include "trailpatch/study/table1.h"
+#include "trailpatch/measures/measures.h"
+#include "trailpatch/measures/table1.h"
 #include "trailpatch/util/random.h"
 
 namespace trailpatch {

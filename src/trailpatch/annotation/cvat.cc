@@ -222,8 +222,7 @@ bool CvatImportOptions::Check(std::string* why) const {
 
 ImportResult ImportCvatXml(const std::string& text, const std::string& source_name,
                            const CvatImportOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError(source_name, "CVAT import options: " + why);
+  ThrowIfInvalid(options, "CVAT import options", source_name);
   const XmlElement root = ParseXml(text, source_name);
   return Importer(source_name, options).Run(root);
 }

@@ -124,8 +124,7 @@ std::unique_ptr<AnnotationSession> AnnotationSession::Open(const std::string& pa
                                                            const std::string& recording_path,
                                                            const std::string& recording_hash,
                                                            const SessionOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError(path, 0, "session options", why);
+  ThrowIfInvalid(options, "session options", path);
   std::unique_ptr<AnnotationSession> s(new AnnotationSession());
   s->path_ = path;
   s->options_ = options;

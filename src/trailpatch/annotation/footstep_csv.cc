@@ -31,8 +31,7 @@ bool CsvImportOptions::Check(std::string* why) const {
 }
 
 ImportResult ImportFootstepCsv(const CsvTable& t, const CsvImportOptions& o) {
-  std::string why;
-  if (!o.Check(&why)) ThrowError(t.source(), "CSV import options: " + why);
+  ThrowIfInvalid(o, "CSV import options", t.source());
   for (const std::string& name : t.header()) {
     bool known = false;
     for (const char* c : kColumns) known |= name == c;

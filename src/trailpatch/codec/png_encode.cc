@@ -55,8 +55,7 @@ void FilterRow(PngFilter filter, const uint8_t* cur, const uint8_t* prev, size_t
 
 void CheckEncodable(const std::string& name, int width, int height, size_t pixels,
                     const PngEncodeOptions& options, const char* what) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError(name, std::string("PNG encoder options: ") + why);
+  ThrowIfInvalid(options, "PNG encoder options", name);
   if (width <= 0 || height <= 0 || uint32_t(width) > kPngMaxDimension ||
       uint32_t(height) > kPngMaxDimension)
     ThrowError(name, std::string("cannot encode a ") + std::to_string(width) + "x" +

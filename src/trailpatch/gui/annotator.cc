@@ -459,8 +459,7 @@ class AnnotatorWindow : public QMainWindow {
 int RunAnnotator(const Recording& recording, AnnotationSession* session,
                  const AnnotatorOptions& options) {
   if (recording.size() == 0) ThrowError(recording.path(), "the recording has no frames to annotate");
-  std::string why;
-  if (!options.Check(&why)) ThrowError("", 0, "annotator options", why);
+  ThrowIfInvalid(options, "annotator options");
   // Qt aborts the process when it cannot reach a display; say so as an error instead.
   const char* platform = std::getenv("QT_QPA_PLATFORM");
   const bool headless_platform = platform && std::string(platform) != "xcb" && std::string(platform) != "wayland";

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "trailpatch/stats/statistics.h"
-#include "trailpatch/study/measures.h"
-#include "trailpatch/study/table1.h"
+#include "trailpatch/measures/measures.h"
+#include "trailpatch/measures/table1.h"
 #include "trailpatch/util/json_io.h"
 
 namespace trailpatch {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/patch/fit_internal.h"
 
 namespace trailpatch {
@@ -91,9 +92,6 @@ void FitResiduals(const State& s, const Neighbourhood& nb, const FitOptions& opt
 
 }  // namespace fit_internal
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
 
 double EuclideanResidualRms(const Patch& patch, const Eigen::Vector3d* points, size_t n) {
   if (n == 0) return 0.0;

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/geometry/so3.h"
 
 namespace trailpatch {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
 
 bool AllFinite(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.allFinite(); }
 

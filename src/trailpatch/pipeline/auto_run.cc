@@ -67,8 +67,7 @@ AutoRun RunAuto(const Recording& rec, const AutoRunOptions& o) {
   out.options = o.pipeline;
   out.thresholds = o.thresholds;
   if (o.thresholds) ApplyThresholds(o.thresholds->values, &out.options);
-  std::string why;
-  if (!out.options.Check(&why)) throw Error("pipeline options: " + why);
+  ThrowIfInvalid(out.options, "pipeline options");
   std::vector<size_t> frames = o.frames;
   if (frames.empty())
     for (size_t i = 0; i < rec.size(); ++i) frames.push_back(i);

@@ -379,8 +379,7 @@ cv::Mat RenderOffScreen(const PatchSceneSpec& spec, Display* display, vtkRendere
 }  // namespace
 
 RgbImage RenderPatchScene(const PatchSceneSpec& spec, PatchSceneInfo* info_out) {
-  std::string why;
-  if (!spec.Check(&why)) ThrowError("", 0, "patch scene", why);
+  ThrowIfInvalid(spec, "patch scene");
   PatchSceneInfo info;
   std::vector<Eigen::Vector3f> pts;
   std::vector<Rgb8> cols;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/patch/patch.h"
 #include "trailpatch/report/scene.h"
 
@@ -17,7 +18,6 @@ class vtkUnsignedCharArray;
 namespace trailpatch {
 namespace report_internal {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Component-wise median of the points (robust to a few far outliers, unlike the mean).
 Eigen::Vector3d MedianPoint(std::vector<Eigen::Vector3f> pts);

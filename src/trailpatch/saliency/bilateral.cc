@@ -376,8 +376,7 @@ inline void SliceRow(const float* row, int v, int W, const BilateralGrid& g, con
 
 void BilateralFilterDepth(const DepthImage& depth, const BilateralOptions& options,
                           DepthImage* out) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError("", 0, "BilateralOptions", why);
+  ThrowIfInvalid(options, "BilateralOptions");
   if (depth.width < 0 || depth.height < 0 ||
       depth.data.size() != size_t(depth.width) * size_t(depth.height))
     ThrowError("", 0, "depth", "image size does not match its width x height");

@@ -248,9 +248,8 @@ class Search {
 
 void CheckInputs(int width, int height, size_t size, const char* what, const Intrinsics& k,
                  const NeighbourhoodOptions& o) {
-  std::string why;
-  if (!o.Check(&why)) ThrowError("", 0, "NeighbourhoodOptions", why);
-  if (!k.Check(&why)) ThrowError("", 0, "intrinsics", why);
+  ThrowIfInvalid(o, "NeighbourhoodOptions");
+  ThrowIfInvalid(k, "intrinsics");
   if (width != k.width || height != k.height || size != size_t(width) * size_t(height))
     ThrowError("", 0, what,
                std::string(what) + " is " + std::to_string(width) + "x" + std::to_string(height) +

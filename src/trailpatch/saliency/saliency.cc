@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/saliency/downsample.h"
 #include "trailpatch/saliency/normal_batch.h"
 #include "trailpatch/util/error.h"
@@ -11,7 +12,6 @@
 namespace trailpatch {
 namespace {
 
-constexpr double kDegPerRad = 57.29577951308232;
 
 inline bool ValidPoint(const Eigen::Vector3f& p) { return std::isfinite(p.x() + p.y() + p.z()); }
 

@@ -134,8 +134,7 @@ std::unique_ptr<Recording> OpenTrailpatchRecording(const std::string& path,
 
 CanonicalWriter::CanonicalWriter(std::string dir, CanonicalRecordingMeta meta)
     : dir_(std::move(dir)), meta_(std::move(meta)) {
-  std::string why;
-  if (!meta_.intrinsics.Check(&why)) ThrowError(dir_, 0, "intrinsics", why);
+  ThrowIfInvalid(meta_.intrinsics, "intrinsics", dir_);
   if (!(meta_.depth_scale_m > 0 && meta_.depth_scale_m < 1))
     ThrowError(dir_, 0, "depth_scale_m", "expected a value in (0, 1) m");
   MakeDirectories(dir_ + "/depth");

@@ -155,8 +155,7 @@ class PclzfRecording : public Recording {
     sensor_ = "PCL ImageGrabber (PCLZF)";
     ReadGrabberCalibration(first, static_cast<int>(h.width), static_cast<int>(h.height),
                            &intrinsics_, &depth_scale_m_, &sensor_);
-    std::string why;
-    if (!intrinsics_.Check(&why)) ThrowError(first.calib_file, 0, "depth", why);
+    ThrowIfInvalid(intrinsics_, "depth", first.calib_file);
     ValidateEntries(path_);
   }
 

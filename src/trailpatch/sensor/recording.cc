@@ -179,8 +179,7 @@ std::string DetectRecordingFormat(const std::string& path) {
 }
 
 std::unique_ptr<Recording> OpenRecording(const std::string& path, const RecordingOptions& options) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError(path, 0, "options", why);
+  ThrowIfInvalid(options, "options", path);
   const std::string format =
       options.format == "auto" ? DetectRecordingFormat(path) : options.format;
   if (format == "trailpatch") return OpenTrailpatchRecording(path, options);

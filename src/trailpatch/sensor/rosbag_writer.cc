@@ -87,8 +87,7 @@ RosbagWriter::RosbagWriter(const std::string& path, const RosbagWriteOptions& op
                            const Intrinsics& intrinsics, double depth_scale_m,
                            const Eigen::Quaterniond& cam_from_imu)
     : impl_(std::make_unique<Impl>()) {
-  std::string why;
-  if (!options.Check(&why)) ThrowError(path, 0, "bag options", why);
+  ThrowIfInvalid(options, "bag options", path);
   Impl& m = *impl_;
   m.o = options;
   m.k = intrinsics;

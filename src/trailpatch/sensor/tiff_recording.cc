@@ -21,8 +21,7 @@ class TiffRecording : public Recording {
     const RawDepthImage d = ReadDepth16(first.depth_file);
     sensor_ = "PCL ImageGrabber (TIFF)";
     ReadGrabberCalibration(first, d.width, d.height, &intrinsics_, &depth_scale_m_, &sensor_);
-    std::string why;
-    if (!intrinsics_.Check(&why)) ThrowError(first.depth_file, why);
+    ThrowIfInvalid(intrinsics_, "", first.depth_file);
     ValidateEntries(path_);
   }
 

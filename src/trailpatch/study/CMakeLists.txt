@@ -2,9 +2,6 @@
 # the one-command experiment; accuracy against a synthetic recording's analytic truth. On top of pipeline, annotation and report.
 # Two targets around io/: the Table I statistics (measures, table1: plain data, no files) sit
 # below trailpatch_io, which writes them; the rest writes its files through io.
-trailpatch_add_library(trailpatch_measures
-  SRCS measures.cc table1.cc
-  PUBLIC_DEPS trailpatch_patch trailpatch_stats trailpatch_util)
 trailpatch_add_library(trailpatch_study
   SRCS human.cc report.cc experiment.cc check.cc accuracy.cc
   PUBLIC_DEPS trailpatch_stats trailpatch_util trailpatch_pipeline trailpatch_annotation

@@ -176,8 +176,7 @@ Json PixelJson(const Eigen::Vector2d& p) { return Json::array({p.x(), p.y()}); }
 
 AccuracyReport EvaluateAutoAccuracy(const Json& automatic, const std::string& file, const SynthTruth& truth,
                                     const AccuracyOptions& o) {
-  std::string why;
-  if (!o.Check(&why)) throw Error("accuracy options: " + why);
+  ThrowIfInvalid(o, "accuracy options");
   const JsonReader r(automatic, file);
   CheckTool(r, "trailpatch auto");
   AccuracyReport rep;
@@ -214,8 +213,7 @@ AccuracyReport EvaluateAutoAccuracy(const Json& automatic, const std::string& fi
 
 AccuracyReport EvaluateHumanAccuracy(const Json& human, const std::string& file, const SynthTruth& truth,
                                      const Intrinsics& intrinsics, const AccuracyOptions& o) {
-  std::string why;
-  if (!o.Check(&why)) throw Error("accuracy options: " + why);
+  ThrowIfInvalid(o, "accuracy options");
   const JsonReader r(human, file);
   CheckTool(r, "trailpatch human");
   AccuracyReport rep;
@@ -397,8 +395,7 @@ Json ReadPatchFile(const std::string& path, const std::string& content_hash) {
 AccuracyResult RunAccuracy(const std::string& dir, const std::string& auto_path, const std::string& human_path,
                            const AccuracyOptions& options) {
   namespace fs = std::filesystem;
-  std::string why;
-  if (!options.Check(&why)) throw Error("accuracy options: " + why);
+  ThrowIfInvalid(options, "accuracy options");
   if (auto_path.empty() && human_path.empty())
     throw Error("trailpatch accuracy: nothing to evaluate: give --auto P.json and/or --human H.json");
   const auto rec = OpenRecording(dir);

@@ -122,8 +122,7 @@ Json HumanRunToJson(const HumanRun& run) {
 HumanRun RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string& ann_path,
                   const HumanRunOptions& options) {
   const FootstepPatchOptions fo = FootstepOptionsFrom(options.pipeline);
-  std::string why;
-  if (!fo.Check(&why)) throw Error("human patch options: " + why);
+  ThrowIfInvalid(fo, "human patch options");
   // Frames in parallel, each decoded and preprocessed once for all its footsteps.
   std::map<long long, std::vector<size_t>> by_frame;
   for (size_t i = 0; i < ann.footsteps.size(); ++i) by_frame[ann.footsteps[i].frame].push_back(i);

@@ -11,8 +11,8 @@
 #include "trailpatch/report/scene.h"
 #include "trailpatch/sensor/organized_cloud.h"
 #include "trailpatch/sensor/recording.h"
-#include "trailpatch/study/measures.h"
-#include "trailpatch/study/table1.h"
+#include "trailpatch/measures/measures.h"
+#include "trailpatch/measures/table1.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/hash.h"
 
@@ -318,8 +318,7 @@ ReportResult WriteReport(const std::vector<ReportInput>& human,
                          const std::vector<ReportInput>& automatic, const std::string& out_dir,
                          const ReportOptions& o) {
   if (human.empty() || automatic.empty()) throw Error("report: needs at least one human and one auto file");
-  std::string why;
-  if (!o.Check(&why)) throw Error("report options: " + why);
+  ThrowIfInvalid(o, "report options");
   MakeDirectories(out_dir);
   const Inputs in = ReadInputs(human, automatic);
   Table1 table = BuildTable1(in.man, in.aut, in.drops, o.seed);

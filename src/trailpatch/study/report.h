@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "trailpatch/io/study_json.h"  // ReportInput: a parsed H.json / P.json.
-#include "trailpatch/study/measures.h"
+#include "trailpatch/measures/measures.h"
 
 namespace trailpatch {
 

@@ -1,4 +1,4 @@
-#include "trailpatch/study/measures.h"
+#include "trailpatch/measures/measures.h"
 
 #include <cmath>
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "trailpatch/stats/statistics.h"
-#include "trailpatch/study/measures.h"
+#include "trailpatch/measures/measures.h"
 
 namespace trailpatch {
 

@@ -1,4 +1,4 @@
-#include "trailpatch/study/table1.h"
+#include "trailpatch/measures/table1.h"
 
 #include <algorithm>
 #include <array>
