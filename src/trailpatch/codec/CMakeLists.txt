@@ -6,6 +6,7 @@ trailpatch_add_library(trailpatch_codec
   SRCS
     lzf.cc
     png_codec.cc
+    png_chunks.cc
     png_encode.cc
     image_codec.cc
     pclzf_codec.cc
