@@ -10,6 +10,7 @@ trailpatch_add_library(trailpatch_codec
     png_encode.cc
     image_codec.cc
     pclzf_codec.cc
+    pcd_header.cc
     pcd_codec.cc
     point_file.cc
     xml.cc
