@@ -1,5 +1,6 @@
-// The byte-level pieces png_codec.cc (decoder) and png_encode.cc (encoder) share: the
-// signature, big-endian words, the chunk CRC (PNG spec 5) and the Paeth predictor (9.4). Internal to codec/.
+// The byte-level pieces the decoder (png_chunks.cc, png_codec.cc) and the encoder (png_encode.cc)
+// share: the signature, big-endian words, the chunk CRC (PNG spec 5) and the Paeth predictor
+// (9.4). Internal to codec/.
 #pragma once
 
 #include <zlib.h>

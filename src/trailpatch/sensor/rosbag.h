@@ -1,7 +1,7 @@
 // ROS 1 bags (format 2.0) as recordings, read and written with Debian's rosbag_storage library
 // (chunks, indexes, bz2/lz4 are its job; no ROS installation or roscore is needed). ROS types stay
-// inside rosbag_recording.cc / rosbag_writer.cc; this header is plain C++ so the topic choice can
-// be tested on its own.
+// inside the reader (rosbag_recording_internal.h and its three .cc files) and rosbag_writer.cc;
+// this header is plain C++ so the topic choice can be tested on its own.
 //
 // What a bag recording is (README "ROS bags"):
 //  - depth: a sensor_msgs/Image topic, 16UC1 (millimetres, the ROS convention), 32FC1 (metres) or

@@ -1,5 +1,5 @@
-// Topic helpers rosbag_topics.cc (the choice of topics) and rosbag_recording.cc (reading them)
-// share. Internal to sensor/.
+// Topic helpers rosbag_topics.cc (the choice of topics) and the reader (rosbag_recording.cc,
+// rosbag_image_decode.cc, rosbag_imu.cc: reading them) share. Internal to sensor/.
 #pragma once
 
 #include <regex>
