@@ -6,9 +6,11 @@ trailpatch_add_library(trailpatch_codec
   SRCS
     lzf.cc
     png_codec.cc
+    png_chunks.cc
     png_encode.cc
     image_codec.cc
     pclzf_codec.cc
+    pcd_header.cc
     pcd_codec.cc
     point_file.cc
     xml.cc
