@@ -74,7 +74,7 @@ int RunAnnotate(int argc, char** argv) {
 
   AnnotatorOptions o;
   // The preview fits the patch exactly as `human` will (same profile and config).
-  o.patch = FootstepOptionsFrom(PipelineOptionsFrom(args));
+  o.patch.pipeline = PipelineOptionsFrom(args);
   o.video_path = args.Get("video");
   if (!o.video_path.empty()) o.video_ref = RecordingPathForFile(path, o.video_path);
   o.video_offset_frames = args.GetDouble("video-offset");

@@ -73,7 +73,7 @@ BENCHMARK(BM_PreviewPrepareFrame)->Unit(benchmark::kMillisecond);
 void BM_PreviewPreprocessOnly(benchmark::State& state) {
   const Frame f = MakeFrame();
   FootstepPatchOptions o;
-  for (auto _ : state) benchmark::DoNotOptimize(Preprocess(f.depth_m, f.intrinsics, o.preprocess));
+  for (auto _ : state) benchmark::DoNotOptimize(Preprocess(f.depth_m, f.intrinsics, o.pipeline.preprocess));
 }
 BENCHMARK(BM_PreviewPreprocessOnly)->Unit(benchmark::kMillisecond);
 

@@ -105,9 +105,9 @@ TEST(FootstepPatch, RockTopIsConvexWithTheSphereCurvature) {
   // radius R over r = 0.1 m has k = -1/R up to the quartic term rho^4 / (8 R^3) (6% at the rim),
   // the sign convex-negative (patch.h).
   FootstepPatchOptions sharp;
-  sharp.preprocess.bilateral.sigma_s_px = 2.0;
-  sharp.preprocess.bilateral.sigma_r_m = 0.03;
-  sharp.validation.check_coverage = false;
+  sharp.pipeline.preprocess.bilateral.sigma_s_px = 2.0;
+  sharp.pipeline.preprocess.bilateral.sigma_r_m = 0.03;
+  sharp.pipeline.validation.check_coverage = false;
   const FootstepPatch f = FitFootstepPatch(PrepareFrame(s.frame, sharp), top, 7, sharp);
   ASSERT_TRUE(f.has_seed);
   const double k = -1.0 / test::kRockRadiusM;

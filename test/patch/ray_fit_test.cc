@@ -245,7 +245,7 @@ TEST(RayFit, ANonFiniteAnchorIsNonFiniteInputAndOtherModesIgnoreTheAnchor) {
     FitOptions bad = AccurateFitOptions();
     bad.surface_order = order;
     EXPECT_FALSE(bad.Check(&why));
-    EXPECT_NE(why.find("surface_order: expected 2, 3 or 4"), std::string::npos) << why;
+    EXPECT_NE(why.find("fit.surface_order must be in 2..4"), std::string::npos) << why;
   }
   FitOptions jet_off_ray;  // kAuto with a jet: the free vertex fits the paraboloid alone.
   jet_off_ray.surface_order = 3;

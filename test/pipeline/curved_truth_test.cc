@@ -141,8 +141,9 @@ TEST(CurvedTruth, FootstepPatchesOnRockTopsRidgesAndGapsSeenOffAxis) {
   const Intrinsics K;
   RenderOptions ro;
   ro.rgb = false;
-  const FootstepPatchOptions accurate = FootstepOptionsFrom(PipelineOptions::ForProfile("accurate"));
-  const FootstepPatchOptions paper = FootstepOptionsFrom(PipelineOptions::ForProfile("paper"));
+  FootstepPatchOptions accurate, paper;
+  accurate.pipeline = PipelineOptions::ForProfile("accurate");
+  paper.pipeline = PipelineOptions::ForProfile("paper");
   const uint64_t base = test::BaseSeed();
   for (const Scene& sc : Scenes()) {
     const Terrain terrain(sc.def);

@@ -12,13 +12,7 @@
 namespace trailpatch {
 
 bool FootstepPatchOptions::Check(std::string* why) const {
-  if (!preprocess.Check(why) || !neighbourhood.Check(why) || !fit.Check(why) ||
-      !validation.Check(why) || !saliency.Check(why))
-    return false;
-  if (patch_smoothing_px < 0 || patch_smoothing_px > kMaxSmoothingPx) {
-    if (why) *why = "patch_smoothing_px must be in [0, 3]";
-    return false;
-  }
+  if (!pipeline.Check(why)) return false;
   if (max_seed_search_px < 0 || max_seed_search_px > 50) {
     if (why) *why = "max_seed_search_px must be in [0, 50]";
     return false;
@@ -37,9 +31,9 @@ void PrepareFrame(const Frame& frame, const FootstepPatchOptions& options, Prepa
   p->gravity_in_cam = p->has_gravity
                           ? Eigen::Vector3d(frame.gravity_in_cam.normalized())
                           : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  Preprocess(frame.depth_m, frame.intrinsics, options.preprocess, &p->pre);
+  Preprocess(frame.depth_m, frame.intrinsics, options.pipeline.preprocess, &p->pre);
   p->down_moments.Build(p->pre.down_cloud);
-  if (options.patch_cloud == PatchCloud::kRaw)
+  if (options.pipeline.patch_cloud == PatchCloud::kRaw)
     p->raw_depth_m = frame.depth_m;
   else
     p->raw_depth_m = DepthImage();
@@ -54,10 +48,10 @@ PreparedFrame PrepareFrame(const Frame& frame, const FootstepPatchOptions& optio
 FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d& pixel,
                                uint64_t stream, const FootstepPatchOptions& options) {
   FootstepPatch out;
-  const DepthImage& depth = frame.PatchDepthOf(options.patch_cloud);
+  const DepthImage& depth = frame.PatchDepthOf(options.pipeline.patch_cloud);
   if (depth.width != frame.intrinsics.width || depth.height != frame.intrinsics.height)
     throw Error(std::string("footstep patch: the frame was prepared without the ") +
-                PatchCloudName(options.patch_cloud) + " depth");
+                PatchCloudName(options.pipeline.patch_cloud) + " depth");
   const int u0 = static_cast<int>(std::floor(pixel.x() + 0.5));  // Pixel centres at integers.
   const int v0 = static_cast<int>(std::floor(pixel.y() + 0.5));
   // The seed: the footstep's pixel of C, else the nearest valid pixel within the search radius
@@ -77,18 +71,14 @@ FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d
     return out;
   }
   out.has_seed = true;
+  const PatchAtPointOptions stage4 = StageFourOptions(options.pipeline);
   out.seed_point = SmoothedPoint(depth, frame.intrinsics, out.seed_pixel.x(), out.seed_pixel.y(),
-                                 options.patch_smoothing_px, options.neighbourhood);
+                                 stage4.smoothing_px, stage4.neighbourhood);
 
   // Steps 11-15 (pipeline/patch_at_point.h). The anchor (kRay): the footstep pixel's viewing ray
   // (not the seed pixel's, which may have moved to the nearest valid depth).
   const Intrinsics& in = frame.intrinsics;
   const Eigen::Vector3d anchor((pixel.x() - in.cx) / in.fx, (pixel.y() - in.cy) / in.fy, 1.0);
-  PatchAtPointOptions stage4;
-  stage4.neighbourhood = options.neighbourhood;
-  stage4.smoothing_px = options.patch_smoothing_px;
-  stage4.fit = options.fit;
-  stage4.validation = options.validation;
   PointPatch pp = PatchAtPoint(depth, in, out.seed_point, anchor, frame.gravity_in_cam, stream,
                                stage4);
   out.neighbourhood_points = pp.neighbourhood_points;
@@ -106,12 +96,12 @@ FootstepPatch FitFootstepPatch(const PreparedFrame& frame, const Eigen::Vector2d
   // DoN at the downsampled pixel (step 8's measure), when gravity is known (the saliency
   // evaluation needs it for the fixation point).
   if (frame.has_gravity) {
-    const int factor = options.preprocess.downsample.factor;
+    const int factor = options.pipeline.preprocess.downsample.factor;
     const Eigen::Vector2i d = DownsampledPixel(out.seed_pixel.x(), out.seed_pixel.y(), factor);
     const OrganizedCloud& down = frame.pre.down_cloud;
     if (d.x() < down.width && d.y() < down.height) {
       const Seed s = EvaluatePixel(down, frame.pre.down_intrinsics, frame.down_moments,
-                                   frame.gravity_in_cam, d.x(), d.y(), options.saliency);
+                                   frame.gravity_in_cam, d.x(), d.y(), options.pipeline.saliency);
       if (std::isfinite(s.don_deg)) {
         out.has_don = true;
         out.don_deg = s.don_deg;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "trailpatch/patch/fit.h"
+#include "trailpatch/pipeline/options.h"
 #include "trailpatch/saliency/neighbourhood.h"
 #include "trailpatch/saliency/normals.h"
 #include "trailpatch/saliency/preprocess.h"
@@ -29,16 +30,9 @@
 namespace trailpatch {
 
 struct FootstepPatchOptions {
-  PreprocessOptions preprocess;      // Stage I.
-  PatchCloud patch_cloud = PatchCloud::kRaw;  // Steps 11-15 read this depth.
-  // [px] FindNeighbourhood's smoothing_px (saliency/neighbourhood.h): each step-11 point its 5x5
-  // discontinuity-preserving mean depth; 0: none (the paper profile).
-  int patch_smoothing_px = kAccurateSmoothingPx;
-  // Step 11 (r = 0.10 m; n_f = 100, the paper profile: 50).
-  NeighbourhoodOptions neighbourhood = AccurateNeighbourhoodOptions();
-  FitOptions fit = AccurateFitOptions();  // Step 12 (vertex on the footstep's ray).
-  ValidationOptions validation;      // Steps 13-15.
-  SaliencyOptions saliency;          // DoN / DoNG windows.
+  // Stage I, steps 11-15 and the DoN windows: the pipeline's own options (accurate profile by
+  // default), so a footstep's patch is made as auto makes a seed's (StageFourOptions).
+  PipelineOptions pipeline;
   // [px] When the footstep's own pixel has no valid depth, the nearest valid pixel within this
   // distance is the neighbourhood's centre (a click a pixel off a rock's edge still fits).
   int max_seed_search_px = 3;

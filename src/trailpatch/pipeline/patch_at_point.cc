@@ -4,6 +4,16 @@
 
 namespace trailpatch {
 
+PatchAtPointOptions StageFourOptions(const PipelineOptions& o) {
+  PatchAtPointOptions s;
+  s.neighbourhood = o.neighbourhood;
+  s.neighbourhood.seed = o.seed;
+  s.smoothing_px = o.patch_smoothing_px;
+  s.fit = o.fit;
+  s.validation = o.validation;
+  return s;
+}
+
 PointPatch PatchAtPoint(const DepthImage& depth, const Intrinsics& intrinsics,
                         const Eigen::Vector3f& centre, const Eigen::Vector3d& anchor,
                         const Eigen::Vector3d& gravity_in_cam, uint64_t stream,

@@ -11,6 +11,7 @@
 
 #include "trailpatch/patch/fit.h"
 #include "trailpatch/patch/status.h"
+#include "trailpatch/pipeline/options.h"
 #include "trailpatch/saliency/neighbourhood.h"
 #include "trailpatch/sensor/frame.h"
 
@@ -31,6 +32,10 @@ struct PointPatch {
   bool has_patch_dong = false;  // has_patch and gravity known.
   double patch_dong_deg = 0;    // [deg] angle(patch normal, -g): the patch DoNG.
 };
+
+// Stage IV's options within the pipeline's (the neighbourhood's seed is the pipeline's seed):
+// the same for auto's seeds and for footsteps.
+PatchAtPointOptions StageFourOptions(const PipelineOptions& options);
 
 // `centre`: the point the neighbourhood grows from (camera frame [m]); `anchor`: a point of the
 // ray the vertex lies on (the seed's point, or the footstep pixel's ray); `gravity_in_cam`: unit,

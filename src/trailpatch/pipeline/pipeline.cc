@@ -25,16 +25,6 @@ uint64_t Stream(size_t frame, uint64_t purpose, size_t index) {
 
 }  // namespace
 
-PatchAtPointOptions StageFourOptions(const PipelineOptions& o) {
-  PatchAtPointOptions s;
-  s.neighbourhood = o.neighbourhood;
-  s.neighbourhood.seed = o.seed;
-  s.smoothing_px = o.patch_smoothing_px;
-  s.fit = o.fit;
-  s.validation = o.validation;
-  return s;
-}
-
 StatusCounts FrameResult::Counts() const {
   StatusCounts c;
   for (const AutoPatch& p : patches) c.Add(p.fit.status);

@@ -60,9 +60,6 @@ struct FrameResult {
   StatusCounts Counts() const;  // The patches by verdict.
 };
 
-// Stage IV's options within the pipeline's (the neighbourhood's seed is the pipeline's).
-PatchAtPointOptions StageFourOptions(const PipelineOptions& options);
-
 // Throws Error for bad options. A frame without gravity comes back with processed = false.
 FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options);
 

@@ -37,7 +37,6 @@
 namespace trailpatch {
 namespace {
 
-using report_internal::kPi;
 using report_internal::PatchMeshArrays;
 
 // An X display VTK's GLX render window uses instead of opening its own (vtkXOpenGLRenderWindow

@@ -14,19 +14,6 @@
 
 namespace trailpatch {
 
-FootstepPatchOptions FootstepOptionsFrom(const PipelineOptions& p) {
-  FootstepPatchOptions o;
-  o.preprocess = p.preprocess;
-  o.neighbourhood = p.neighbourhood;
-  o.neighbourhood.seed = p.seed;
-  o.patch_cloud = p.patch_cloud;
-  o.patch_smoothing_px = p.patch_smoothing_px;
-  o.fit = p.fit;
-  o.validation = p.validation;
-  o.saliency = p.saliency;
-  return o;
-}
-
 namespace {
 
 // The footsteps on one frame: each fitted into patches[i], or why not into failure[i].
@@ -121,7 +108,8 @@ Json HumanRunToJson(const HumanRun& run) {
 
 HumanRun RunHuman(const Recording& rec, const AnnotationFile& ann, const std::string& ann_path,
                   const HumanRunOptions& options) {
-  const FootstepPatchOptions fo = FootstepOptionsFrom(options.pipeline);
+  FootstepPatchOptions fo;
+  fo.pipeline = options.pipeline;
   ThrowIfInvalid(fo, "human patch options");
   // Frames in parallel, each decoded and preprocessed once for all its footsteps.
   std::map<long long, std::vector<size_t>> by_frame;

@@ -15,9 +15,6 @@
 
 namespace trailpatch {
 
-// The footstep patch options that match a pipeline configuration (same stage I, r, n_f, fit
-// and validation), so human and auto patches are measured the same way.
-FootstepPatchOptions FootstepOptionsFrom(const PipelineOptions& options);
 
 struct HumanRunOptions {
   PipelineOptions pipeline;
