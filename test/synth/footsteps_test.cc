@@ -10,6 +10,7 @@
 #include "trailpatch/synth/footsteps.h"
 #include "trailpatch/synth/trail_generator.h"
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/json_io.h"
 #include "trailpatch/util/random.h"
 
 namespace trailpatch {

@@ -9,6 +9,7 @@
 
 #include "synth_test_util.h"
 #include "test_util.h"
+#include "trailpatch/io/synth_json.h"
 #include "trailpatch/synth/terrain.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/random.h"
@@ -251,8 +252,8 @@ TEST(TerrainTest, GenerateRespectsRangesAndKinds) {
   for (size_t i = 1; i < steps.steps.size(); ++i) EXPECT_GT(steps.steps[i].x_m, steps.steps[i - 1].x_m + 0.79);
   // Deterministic in the seed.
   o.kind = "rocks";
-  EXPECT_EQ(GenerateTerrain(o, 3).ToJson(), rocks.ToJson());
-  EXPECT_NE(GenerateTerrain(o, 4).ToJson(), rocks.ToJson());
+  EXPECT_EQ(TerrainDefinitionToJson(GenerateTerrain(o, 3)), TerrainDefinitionToJson(rocks));
+  EXPECT_NE(TerrainDefinitionToJson(GenerateTerrain(o, 4)), TerrainDefinitionToJson(rocks));
 }
 
 // The trail profile Z(x) + G(x) phi(y): cubic B-splines reproduce quadratics, so controls
@@ -358,9 +359,9 @@ TEST(TerrainTest, TrailHasGradesRockTopsRidgesAndConcaveGaps) {
 
 TEST(TerrainTest, TrailGenerationIsDeterministic) {
   TerrainOptions o = test::TerrainOver("trail", 12);
-  const Json a = GenerateTerrain(o, 5).ToJson();
-  EXPECT_EQ(GenerateTerrain(o, 5).ToJson(), a);
-  EXPECT_NE(GenerateTerrain(o, 6).ToJson(), a);
+  const Json a = TerrainDefinitionToJson(GenerateTerrain(o, 5));
+  EXPECT_EQ(TerrainDefinitionToJson(GenerateTerrain(o, 5)), a);
+  EXPECT_NE(TerrainDefinitionToJson(GenerateTerrain(o, 6)), a);
   EXPECT_EQ(a["kind"], "trail");
 }
 
@@ -431,14 +432,14 @@ TEST(TerrainTest, TrailJsonRoundTripIsBitExactAndVersioned) {
   EXPECT_EQ(j["kind"], "trail");
   ASSERT_TRUE(j.contains("profile"));
   const Terrain back = Terrain::ReadJsonFile(dir + "/terrain.json");
-  EXPECT_EQ(back.ToJson(), t.ToJson());
+  EXPECT_EQ(TerrainToJson(back), TerrainToJson(t));
   Rng rng(test::BaseSeed(), 3);
   ExpectSameEvaluations(t, back, 18, &rng);
   EXPECT_EQ(back.SlopeBound(), t.SlopeBound());
   EXPECT_EQ(back.HessianBound(1, 1.2, -0.1, 0.1), t.HessianBound(1, 1.2, -0.1, 0.1));
   // Without a profile: version 1, no "profile" key.
   o.kind = "rocks";
-  const Json rocks = Terrain(GenerateTerrain(o, 11)).ToJson();
+  const Json rocks = TerrainToJson(Terrain(GenerateTerrain(o, 11)));
   EXPECT_EQ(rocks["format_version"], 1);
   EXPECT_FALSE(rocks.contains("profile"));
 }
@@ -458,7 +459,7 @@ TEST(TerrainTest, BadDefinitionsGiveOneLineErrors) {
   TerrainDefinition d;
   d.kind = "rocks";
   d.rocks.push_back({0, 0, 0.2, 0.1, 0, 0.1});
-  Json j = Terrain(d).ToJson();
+  Json j = TerrainToJson(Terrain(d));
   {
     Json bad = j;
     bad["rocks"][0].erase("radius_minor_m");

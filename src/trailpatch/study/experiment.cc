@@ -9,6 +9,7 @@
 #include "trailpatch/annotation/frame_selection.h"
 #include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/io/study_json.h"
+#include "trailpatch/io/synth_json.h"
 #include "trailpatch/pipeline/auto_run.h"
 #include "trailpatch/report/scene.h"
 #include "trailpatch/sensor/recording.h"
@@ -54,7 +55,7 @@ std::string SynthEntry(const JsonReader& s, const std::string& dir, int threads,
     try {
       const Json existing = ReadJsonFile(meta);
       if (existing.contains("source") && existing["source"].contains("synth") &&
-          existing["source"]["synth"] == o.ToJson())
+          existing["source"]["synth"] == SynthOptionsToJson(o))
         return dir;  // Identical parameters: the generator is deterministic.
     } catch (const Error&) {
       // Unreadable: regenerate below.

@@ -38,20 +38,6 @@ bool CameraPathOptions::Check(std::string* why) const {
   return true;
 }
 
-Json CameraPathOptions::ToJson() const {
-  return {{"speed_mps", speed_mps},
-          {"start_x_m", start_x_m},
-          {"height_m", height_m},
-          {"pitch_deg", pitch_deg},
-          {"step_length_m", step_length_m},
-          {"bob_amplitude_m", bob_amplitude_m},
-          {"sway_amplitude_m", sway_amplitude_m},
-          {"roll_wobble_deg", roll_wobble_deg},
-          {"pitch_wobble_deg", pitch_wobble_deg},
-          {"yaw_wobble_deg", yaw_wobble_deg},
-          {"ground_smoothing_m", ground_smoothing_m}};
-}
-
 CameraPath::CameraPath(const Terrain& terrain, const CameraPathOptions& options, uint64_t seed)
     : terrain_(&terrain), options_(options) {
   std::string why;
@@ -125,15 +111,6 @@ bool ImuSimOptions::Check(std::string* why) const {
   if (!InRange(gravity_mps2, 1, 100)) return fail("imu.gravity_mps2 must be in [1, 100] m/s^2");
   if (!InRange(margin_s, 0, 10)) return fail("imu.margin_s must be in [0, 10] s");
   return true;
-}
-
-Json ImuSimOptions::ToJson() const {
-  return {{"rate_hz", rate_hz},
-          {"time_offset_s", time_offset_s},
-          {"orientation_noise_deg", orientation_noise_deg},
-          {"accel_noise_mps2", accel_noise_mps2},
-          {"gravity_mps2", gravity_mps2},
-          {"margin_s", margin_s}};
 }
 
 std::vector<ImuSample> SimulateImu(const CameraPath& path, const ImuSimOptions& o,

@@ -29,7 +29,6 @@
 
 #include "trailpatch/sensor/imu.h"
 #include "trailpatch/synth/terrain.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -47,7 +46,6 @@ struct CameraPathOptions {
   double ground_smoothing_m = 0.4; // [m] Half-width of the along-trail ground average.
 
   bool Check(std::string* why = nullptr) const;
-  Json ToJson() const;
 };
 
 class CameraPath {
@@ -82,7 +80,6 @@ struct ImuSimOptions {
   double margin_s = 0.05;               // [s] Samples extend this far beyond the frames.
 
   bool Check(std::string* why = nullptr) const;
-  Json ToJson() const;
 };
 
 // IMU samples covering IMU times [offset - margin, last_depth_time_s + offset + margin], on

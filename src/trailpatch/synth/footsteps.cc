@@ -56,21 +56,6 @@ bool TrailWalkerOptions::Check(std::string* why) const {
   return true;
 }
 
-Json TrailWalkerOptions::ToJson() const {
-  return {{"search_radius_m", search_radius_m},
-          {"search_spacing_m", search_spacing_m},
-          {"feel_radius_m", feel_radius_m},
-          {"max_slope_deg", max_slope_deg},
-          {"max_convex_per_m", max_convex_per_m},
-          {"max_irregularity_deg", max_irregularity_deg},
-          {"distance_weight", distance_weight},
-          {"slope_weight", slope_weight},
-          {"irregularity_weight", irregularity_weight},
-          {"convex_weight", convex_weight},
-          {"concave_weight", concave_weight},
-          {"care_min", care_min}};
-}
-
 bool FootstepOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -107,32 +92,6 @@ bool FootstepOptions::Check(std::string* why) const {
   if (border_px < 0 || border_px > 100) return fail("footsteps.border_px must be in [0, 100]");
   if (!InRange(duplicate_radius_px, 0, 100)) return fail("footsteps.duplicate_radius_px must be in [0, 100] px");
   return trail_walker.Check(why);
-}
-
-Json FootstepOptions::ToJson() const {
-  return {{"subjects", subjects},
-          {"passes", passes},
-          {"subject_step_spread_m", subject_step_spread_m},
-          {"subject_lateral_spread_m", subject_lateral_spread_m},
-          {"step_length_min_m", step_length_min_m},
-          {"step_length_max_m", step_length_max_m},
-          {"lateral_offset_m", lateral_offset_m},
-          {"lateral_jitter_m", lateral_jitter_m},
-          {"search_radius_m", search_radius_m},
-          {"search_spacing_m", search_spacing_m},
-          {"max_slope_deg", max_slope_deg},
-          {"max_abs_curvature_per_m", max_abs_curvature_per_m},
-          {"foot_radius_m", foot_radius_m},
-          {"max_roughness_m", max_roughness_m},
-          {"first_ahead_m", first_ahead_m},
-          {"last_beyond_m", last_beyond_m},
-          {"fixation_distance_m", fixation_distance_m},
-          {"min_ahead_m", min_ahead_m},
-          {"max_ahead_m", max_ahead_m},
-          {"visibility_tolerance_m", visibility_tolerance_m},
-          {"border_px", border_px},
-          {"duplicate_radius_px", duplicate_radius_px},
-          {"trail_walker", trail_walker.ToJson()}};
 }
 
 double FootRoughness(const Terrain& terrain, double x, double y, double r) {

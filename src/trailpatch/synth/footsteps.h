@@ -57,7 +57,6 @@
 
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/synth/terrain.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -80,7 +79,6 @@ struct TrailWalkerOptions {
   double care_min = 0.3;                // Lowest per-step care c (c ~ U[care_min, 1]).
 
   bool Check(std::string* why = nullptr) const;  // Messages name "footsteps.trail_walker.*".
-  Json ToJson() const;
 };
 
 struct FootstepOptions {
@@ -111,8 +109,6 @@ struct FootstepOptions {
   TrailWalkerOptions trail_walker;
 
   bool Check(std::string* why = nullptr) const;
-  // Every field; SynthOptions::ToJson leaves "trail_walker" out for the kinds that do not use it.
-  Json ToJson() const;
 };
 
 // One simulated walker: who, which pass, and the preferences its steps are drawn with.

@@ -31,22 +31,6 @@ bool KinectNoiseOptions::Check(std::string* why) const {
   return true;
 }
 
-Json KinectNoiseOptions::ToJson() const {
-  return {{"enabled", enabled},
-          {"axial_noise", axial_noise},
-          {"sigma_a_m", sigma_a_m},
-          {"sigma_b_per_m", sigma_b_per_m},
-          {"sigma_z0_m", sigma_z0_m},
-          {"quantize_disparity", quantize_disparity},
-          {"focal_px", focal_px},
-          {"baseline_m", baseline_m},
-          {"disparity_step_px", disparity_step_px},
-          {"max_incidence_deg", max_incidence_deg},
-          {"min_range_m", min_range_m},
-          {"max_range_m", max_range_m},
-          {"random_dropout_rate", random_dropout_rate}};
-}
-
 double KinectNoiseOptions::AxialSigma(double z) const {
   const double dz = z - sigma_z0_m;
   return sigma_a_m + sigma_b_per_m * dz * dz;

@@ -20,7 +20,6 @@
 #include <string>
 
 #include "trailpatch/codec/image.h"
-#include "trailpatch/util/json_io.h"
 #include "trailpatch/util/random.h"
 
 namespace trailpatch {
@@ -41,7 +40,6 @@ struct KinectNoiseOptions {
   double random_dropout_rate = 0.002;  // Fraction of the remaining pixels dropped at random.
 
   bool Check(std::string* why = nullptr) const;
-  Json ToJson() const;
   // sigma_z(z) [m] of step 2.
   double AxialSigma(double z_m) const;
   // Step 3 alone: the depth the disparity lattice reports for depth z [m].

@@ -111,13 +111,6 @@ bool RenderOptions::Check(std::string* why) const {
   return true;
 }
 
-Json RenderOptions::ToJson() const {
-  return {{"grid_cell_m", grid_cell_m},     {"near_m", near_m},
-          {"max_depth_m", max_depth_m},     {"tolerance_m", tolerance_m},
-          {"rgb", rgb},                     {"sun_azimuth_deg", sun_azimuth_deg},
-          {"sun_elevation_deg", sun_elevation_deg}, {"ambient", ambient}};
-}
-
 Box2d TerrainRenderer::FrustumFootprint(const Intrinsics& k, const Eigen::Isometry3d& world_from_cam,
                                         double max_depth_m) {
   // The visible volume is the pyramid apex + far rectangle: its xy box is that of its 5 corners.

@@ -36,7 +36,6 @@
 #include "trailpatch/codec/image.h"
 #include "trailpatch/sensor/intrinsics.h"
 #include "trailpatch/synth/terrain.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -58,7 +57,6 @@ struct RenderOptions {
   double ambient = 0.35;          // Fraction of light that is not directional.
 
   bool Check(std::string* why = nullptr) const;
-  Json ToJson() const;
 };
 
 struct RenderedFrame {

@@ -64,8 +64,6 @@
 #include <string>
 #include <vector>
 
-#include "trailpatch/util/json_io.h"
-
 namespace trailpatch {
 
 struct GroundWave {
@@ -122,9 +120,6 @@ struct TerrainDefinition {
   std::vector<Rock> rocks;
 
   bool Check(std::string* why = nullptr) const;
-  Json ToJson() const;
-  // Throws Error naming the file and the field.
-  static TerrainDefinition FromJson(const JsonReader& j);
 };
 
 // What the height field is at one point.
@@ -165,7 +160,6 @@ class Terrain {
   // and both versions are read.
   static Terrain ReadJsonFile(const std::string& path);
   void WriteJsonFile(const std::string& path) const;
-  Json ToJson() const;
 
   const TerrainDefinition& definition() const { return def_; }
 
@@ -288,7 +282,6 @@ struct TrailTerrainOptions {
   double first_ledge_x_m = 1.0;             // [m]
 
   bool Check(std::string* why = nullptr) const;  // Messages name the field "terrain.trail.*".
-  Json ToJson() const;
 };
 
 // How `trailpatch synth` draws a terrain.
@@ -332,8 +325,6 @@ struct TerrainOptions {
   TrailTerrainOptions trail;
 
   bool Check(std::string* why = nullptr) const;
-  // Every field; SynthOptions::ToJson leaves "trail" out for the kinds that do not use it.
-  Json ToJson() const;
 };
 
 // Deterministic in (options, seed): draws from Rng(seed, kTerrainStream).

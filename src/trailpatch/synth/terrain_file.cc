@@ -1,4 +1,4 @@
-// The terrain definition's validation and truth/terrain.json (format "trailpatch-synth-terrain").
+// The terrain definition's validation (its terrain.json is synth_json.cc's).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -19,17 +19,6 @@ using synth_internal::kMaxRocks;
 using synth_internal::kMaxSteps;
 using synth_internal::kMaxWaves;
 using synth_internal::RockExtent;
-
-constexpr const char* kTerrainFormat = "trailpatch-synth-terrain";
-// Version 2 added "profile"; terrains without one are still written as version 1.
-constexpr int kTerrainFormatVersion = 2;
-
-}  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// Definition: validation and JSON.
-
-namespace {
 
 bool Fail(std::string* m, const std::string& msg) {
   *m = msg;
@@ -154,129 +143,6 @@ bool TerrainDefinition::Check(std::string* why) const {
   }
   if (!ok && why) *why = m;
   return ok;
-}
-
-Json TerrainDefinition::ToJson() const {
-  Json w = Json::array(), s = Json::array(), r = Json::array();
-  for (const GroundWave& g : waves)
-    w.push_back({{"amplitude_m", g.amplitude_m}, {"wavelength_m", g.wavelength_m},
-                 {"direction_rad", g.direction_rad}, {"phase_rad", g.phase_rad}});
-  for (const StepEdge& e : steps)
-    s.push_back({{"x_m", e.x_m}, {"rise_m", e.rise_m}, {"width_m", e.width_m}});
-  for (const Rock& k : rocks)
-    r.push_back({{"x_m", k.x_m}, {"y_m", k.y_m}, {"radius_major_m", k.radius_major_m},
-                 {"radius_minor_m", k.radius_minor_m}, {"orientation_rad", k.orientation_rad},
-                 {"height_m", k.height_m}});
-  const Json spl = {{"x0_m", spline.x0_m}, {"y0_m", spline.y0_m}, {"spacing_m", spline.spacing_m},
-                    {"nx", spline.nx},     {"ny", spline.ny},     {"heights_m", spline.heights_m}};
-  Json j = {{"kind", kind},       {"seed", seed},   {"base_height_m", base_height_m},
-            {"grade_x", grade_x}, {"grade_y", grade_y}, {"waves", w}, {"spline", spl},
-            {"steps", s},         {"rocks", r}};
-  if (!profile.empty())
-    j["profile"] = {{"x0_m", profile.x0_m},
-                    {"spacing_m", profile.spacing_m},
-                    {"cross_reach_m", profile.cross_reach_m},
-                    {"heights_m", profile.heights_m},
-                    {"cross_slopes", profile.cross_slopes}};
-  return j;
-}
-
-TerrainDefinition TerrainDefinition::FromJson(const JsonReader& j) {
-  TerrainDefinition d;
-  d.kind = j["kind"].String();
-  const JsonReader seed = j["seed"];
-  if (seed.json().is_number_unsigned()) {
-    d.seed = seed.json().get<uint64_t>();
-  } else {
-    const long long v = seed.Integer();
-    if (v < 0) seed.Fail("expected a non-negative integer");
-    d.seed = static_cast<uint64_t>(v);
-  }
-  d.base_height_m = j["base_height_m"].Number();
-  d.grade_x = j["grade_x"].Number();
-  d.grade_y = j["grade_y"].Number();
-  const JsonReader w = j["waves"], s = j["steps"], r = j["rocks"];
-  if (w.Size() > kMaxWaves) w.Fail("at most 64 waves");
-  if (s.Size() > kMaxSteps) s.Fail("at most 200000 steps");
-  if (r.Size() > kMaxRocks) r.Fail("at most 2000000 rocks");
-  for (size_t i = 0; i < w.Size(); ++i) {
-    const JsonReader e = w.At(i);
-    e.RejectUnknownKeys({"amplitude_m", "wavelength_m", "direction_rad", "phase_rad"});
-    d.waves.push_back({e["amplitude_m"].Number(), e["wavelength_m"].Number(),
-                       e["direction_rad"].Number(), e["phase_rad"].Number()});
-  }
-  {
-    const JsonReader spl = j["spline"];
-    spl.RejectUnknownKeys({"x0_m", "y0_m", "spacing_m", "nx", "ny", "heights_m"});
-    d.spline.x0_m = spl["x0_m"].Number();
-    d.spline.y0_m = spl["y0_m"].Number();
-    d.spline.spacing_m = spl["spacing_m"].Number();
-    const long long nx = spl["nx"].Integer(), ny = spl["ny"].Integer();
-    if (nx < 0 || ny < 0 || static_cast<double>(nx) * ny > 4e6) spl.Fail("nx, ny must be >= 0 with nx * ny <= 4e6");
-    d.spline.nx = static_cast<int>(nx);
-    d.spline.ny = static_cast<int>(ny);
-    d.spline.heights_m = spl["heights_m"].Numbers(static_cast<size_t>(nx * ny));
-  }
-  if (j.Has("profile")) {
-    const JsonReader p = j["profile"];
-    p.RejectUnknownKeys({"x0_m", "spacing_m", "cross_reach_m", "heights_m", "cross_slopes"});
-    d.profile.x0_m = p["x0_m"].Number();
-    d.profile.spacing_m = p["spacing_m"].Number();
-    d.profile.cross_reach_m = p["cross_reach_m"].Number();
-    const JsonReader z = p["heights_m"];
-    if (z.Size() < 1 || z.Size() > kMaxProfile) z.Fail("expected 1 to 200000 controls");
-    d.profile.heights_m = z.Numbers(z.Size());
-    d.profile.cross_slopes = p["cross_slopes"].Numbers(z.Size());
-  }
-  for (size_t i = 0; i < s.Size(); ++i) {
-    const JsonReader e = s.At(i);
-    e.RejectUnknownKeys({"x_m", "rise_m", "width_m"});
-    d.steps.push_back({e["x_m"].Number(), e["rise_m"].Number(), e["width_m"].Number()});
-  }
-  for (size_t i = 0; i < r.Size(); ++i) {
-    const JsonReader e = r.At(i);
-    e.RejectUnknownKeys({"x_m", "y_m", "radius_major_m", "radius_minor_m", "orientation_rad", "height_m"});
-    Rock k;
-    k.x_m = e["x_m"].Number();
-    k.y_m = e["y_m"].Number();
-    k.radius_major_m = e["radius_major_m"].Number();
-    k.radius_minor_m = e["radius_minor_m"].Number();
-    k.orientation_rad = e["orientation_rad"].Number();
-    k.height_m = e["height_m"].Number();
-    d.rocks.push_back(k);
-  }
-  std::string why;
-  if (!d.Check(&why)) j.Fail(why);
-  return d;
-}
-
-Json Terrain::ToJson() const {
-  Json j = def_.ToJson();
-  j["format"] = kTerrainFormat;
-  // Without a profile the file is exactly what version 1 wrote, so it stays version 1.
-  j["format_version"] = def_.profile.empty() ? 1 : kTerrainFormatVersion;
-  return j;
-}
-
-void Terrain::WriteJsonFile(const std::string& path) const { trailpatch::WriteJsonFile(path, ToJson()); }
-
-Terrain Terrain::ReadJsonFile(const std::string& path) {
-  const Json j = trailpatch::ReadJsonFile(path);
-  const JsonReader r(j, path);
-  if (r["format"].String() != kTerrainFormat)
-    r["format"].Fail(std::string("expected \"") + kTerrainFormat + "\"");
-  const long long version = r["format_version"].Integer();
-  if (version < 1 || version > kTerrainFormatVersion)
-    r["format_version"].Fail("unsupported version (this trailpatch reads versions 1 and 2)");
-  if (version == 1) {  // Before the trail profile.
-    r.RejectUnknownKeys({"format", "format_version", "kind", "seed", "base_height_m", "grade_x",
-                         "grade_y", "waves", "spline", "steps", "rocks"});
-  } else {
-    r.RejectUnknownKeys({"format", "format_version", "kind", "seed", "base_height_m", "grade_x",
-                         "grade_y", "waves", "spline", "profile", "steps", "rocks"});
-    if (!r.Has("profile")) r.Fail("format_version 2: missing key \"profile\" (version 1 files have none)");
-  }
-  return Terrain(TerrainDefinition::FromJson(r));
 }
 
 }  // namespace trailpatch

@@ -69,45 +69,6 @@ bool TrailTerrainOptions::Check(std::string* why) const {
   return true;
 }
 
-Json TrailTerrainOptions::ToJson() const {
-  return {{"profile_spacing_m", profile_spacing_m},
-          {"grade_max_deg", grade_max_deg},
-          {"grade_change_deg", grade_change_deg},
-          {"cross_slope_max_deg", cross_slope_max_deg},
-          {"cross_slope_change_deg", cross_slope_change_deg},
-          {"cross_reach_m", cross_reach_m},
-          {"stone_density_per_m2", stone_density_per_m2},
-          {"stone_radius_min_m", stone_radius_min_m},
-          {"stone_radius_max_m", stone_radius_max_m},
-          {"stone_aspect_min", stone_aspect_min},
-          {"stone_height_ratio_min", stone_height_ratio_min},
-          {"stone_height_ratio_max", stone_height_ratio_max},
-          {"stone_height_min_m", stone_height_min_m},
-          {"stone_height_max_m", stone_height_max_m},
-          {"ridge_density_per_m2", ridge_density_per_m2},
-          {"ridge_radius_min_m", ridge_radius_min_m},
-          {"ridge_radius_max_m", ridge_radius_max_m},
-          {"ridge_aspect_min", ridge_aspect_min},
-          {"ridge_aspect_max", ridge_aspect_max},
-          {"ridge_height_ratio_min", ridge_height_ratio_min},
-          {"ridge_height_ratio_max", ridge_height_ratio_max},
-          {"hollow_density_per_m2", hollow_density_per_m2},
-          {"hollow_radius_min_m", hollow_radius_min_m},
-          {"hollow_radius_max_m", hollow_radius_max_m},
-          {"hollow_aspect_min", hollow_aspect_min},
-          {"hollow_aspect_max", hollow_aspect_max},
-          {"hollow_depth_ratio_min", hollow_depth_ratio_min},
-          {"hollow_depth_ratio_max", hollow_depth_ratio_max},
-          {"ledge_spacing_min_m", ledge_spacing_min_m},
-          {"ledge_spacing_max_m", ledge_spacing_max_m},
-          {"ledge_rise_min_m", ledge_rise_min_m},
-          {"ledge_rise_max_m", ledge_rise_max_m},
-          {"ledge_down_fraction", ledge_down_fraction},
-          {"ledge_width_min_m", ledge_width_min_m},
-          {"ledge_width_max_m", ledge_width_max_m},
-          {"first_ledge_x_m", first_ledge_x_m}};
-}
-
 bool TerrainOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -150,41 +111,6 @@ bool TerrainOptions::Check(std::string* why) const {
   if (!Finite(first_step_x_m)) return fail("terrain.first_step_x_m must be finite");
   if (!trail.Check(why)) return false;
   return true;
-}
-
-Json TerrainOptions::ToJson() const {
-  Json j = {{"kind", kind},
-          {"x_min_m", x_min_m},
-          {"x_max_m", x_max_m},
-          {"y_half_width_m", y_half_width_m},
-          {"rock_density_per_m2", rock_density_per_m2},
-          {"sparse_rock_density_per_m2", sparse_rock_density_per_m2},
-          {"rock_radius_min_m", rock_radius_min_m},
-          {"rock_radius_max_m", rock_radius_max_m},
-          {"rock_aspect_min", rock_aspect_min},
-          {"rock_height_ratio_min", rock_height_ratio_min},
-          {"rock_height_ratio_max", rock_height_ratio_max},
-          {"rock_height_min_m", rock_height_min_m},
-          {"rock_height_max_m", rock_height_max_m},
-          {"spline_spacing_m", spline_spacing_m},
-          {"spline_amplitude_m", spline_amplitude_m},
-          {"wave_count", wave_count},
-          {"wave_amplitude_min_m", wave_amplitude_min_m},
-          {"wave_amplitude_max_m", wave_amplitude_max_m},
-          {"wave_length_min_m", wave_length_min_m},
-          {"wave_length_max_m", wave_length_max_m},
-          {"slope_deg", slope_deg},
-          {"cross_slope_deg", cross_slope_deg},
-          {"step_rise_min_m", step_rise_min_m},
-          {"step_rise_max_m", step_rise_max_m},
-          {"step_down_fraction", step_down_fraction},
-          {"step_spacing_min_m", step_spacing_min_m},
-          {"step_spacing_max_m", step_spacing_max_m},
-          {"step_width_min_m", step_width_min_m},
-          {"step_width_max_m", step_width_max_m},
-          {"first_step_x_m", first_step_x_m}};
-  j["trail"] = trail.ToJson();
-  return j;
 }
 
 namespace {

@@ -13,8 +13,10 @@
 #include <utility>
 
 #include "trailpatch/sensor/canonical_format.h"
+#include "trailpatch/synth/synth_json.h"
 #include "trailpatch/util/csv.h"
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/json_io.h"
 #include "trailpatch/util/parallel.h"
 #include "trailpatch/util/progress.h"
 #include "trailpatch/util/random.h"
@@ -131,28 +133,6 @@ TerrainOptions EffectiveTerrainOptions(const SynthOptions& o) {
   t.x_min_m = o.path.start_x_m - 2.0;
   t.x_max_m = x_end + o.render.max_depth_m + 2.0;
   return t;
-}
-
-Json SynthOptions::ToJson() const {
-  Json t = EffectiveTerrainOptions(*this).ToJson(), f = footsteps.ToJson();
-  // The trail kind's options only where they determine the output: recordings of the other
-  // kinds keep the bytes (and the content hashes their annotations refer to) they had before
-  // the trail kind existed.
-  if (terrain.kind != "trail") {
-    t.erase("trail");
-    f.erase("trail_walker");
-  }
-  return {{"seed", seed},
-          {"frames", frames},
-          {"frame_rate_hz", frame_rate_hz},
-          {"intrinsics", intrinsics.ToJson()},
-          {"terrain", t},
-          {"path", path.ToJson()},
-          {"render", render.ToJson()},
-          {"noise", noise.ToJson()},
-          {"imu", imu.ToJson()},
-          {"footsteps", f},
-          {"sensor", sensor}};
 }
 
 namespace {
@@ -342,7 +322,7 @@ SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptio
   meta.depth_scale_m = kDepthScaleM;
   meta.cam_from_imu = CameraPath::CamFromImu();
   meta.imu_time_offset_s = o.imu.time_offset_s;
-  meta.source = {{"tool", "trailpatch synth"}, {"synth", o.ToJson()}};
+  meta.source = {{"tool", "trailpatch synth"}, {"synth", synth_internal::SynthOptionsToJson(o)}};
   CanonicalWriter writer(out_dir, meta);
   const FrameCounts counts = RenderFrames(renderer, poses, o, &writer, &views);
   const std::vector<TruthFootstep> truth_steps = AnnotateFootholds(footholds, views, o, &sum);

@@ -28,7 +28,6 @@
 #include "trailpatch/synth/kinect_noise.h"
 #include "trailpatch/synth/render.h"
 #include "trailpatch/synth/terrain.h"
-#include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
 
@@ -48,8 +47,6 @@ struct SynthOptions {
   int threads = 0;                // 0 = all cores. Does not change the output.
 
   bool Check(std::string* why = nullptr) const;
-  // Everything that determines the output (not `threads`).
-  Json ToJson() const;
 };
 
 // A foothold of truth/footsteps.csv.
