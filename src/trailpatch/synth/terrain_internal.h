@@ -1,6 +1,6 @@
 // Constants and small helpers shared by the terrain's translation units (internal to the synth
 // module): terrain.cc (construction and evaluation), terrain_bounds.cc (box bounds and ray
-// casting), terrain_file.cc (validation), terrain_generate.cc (drawing a terrain from
+// casting), terrain_check.cc (validation), terrain_generate.cc (drawing a terrain from
 // TerrainOptions) and synth_json.cc (terrain.json). The bounds' derivations are in terrain.h's
 // header comment.
 #pragma once
