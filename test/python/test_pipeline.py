@@ -164,8 +164,7 @@ def test_config_errors_are_the_cli_messages(tmp_path, recording, text):
 
 def test_attribute_errors_leave_the_options_unchanged(recording):
     o = tp.PipelineOptions()
-    with pytest.raises(tp.Error, match=r"^PipelineOptions: \(top level\): max_seeds \(n_s\) "
-                                       r"must be >= 1$"):
+    with pytest.raises(tp.Error, match=r"^PipelineOptions: max_seeds: must be >= 1 \(n_s\), got 0$"):
         o.max_seeds = 0
     assert o.max_seeds == 100
     with pytest.raises(tp.Error, match=r"^PipelineOptions: max_seeds: expected an integer"):

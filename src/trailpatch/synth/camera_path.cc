@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/geometry/so3.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/random.h"
@@ -9,7 +10,6 @@
 namespace trailpatch {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr uint64_t kPathStream = 0x70617468ull;  // "path"
 constexpr uint64_t kImuStream = 0x696d75ull;     // "imu"
@@ -40,8 +40,7 @@ bool CameraPathOptions::Check(std::string* why) const {
 
 CameraPath::CameraPath(const Terrain& terrain, const CameraPathOptions& options, uint64_t seed)
     : terrain_(&terrain), options_(options) {
-  std::string why;
-  if (!options_.Check(&why)) throw Error(why);
+  ThrowIfInvalid(options_, "");
   Rng rng(seed, kPathStream);
   phase_y_ = rng.Uniform(0, 2 * kPi);
   phase_z_ = rng.Uniform(0, 2 * kPi);
@@ -115,8 +114,7 @@ bool ImuSimOptions::Check(std::string* why) const {
 
 std::vector<ImuSample> SimulateImu(const CameraPath& path, const ImuSimOptions& o,
                                    double last_depth_time_s, uint64_t seed) {
-  std::string why;
-  if (!o.Check(&why)) throw Error(why);
+  ThrowIfInvalid(o, "");
   Rng rng(seed, kImuStream);
   const Eigen::Matrix3d cam_from_imu = CameraPath::CamFromImu().toRotationMatrix();
   const double t_begin = o.time_offset_s - o.margin_s;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/parallel.h"
 #include "trailpatch/util/random.h"
@@ -15,7 +16,6 @@
 namespace trailpatch {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr uint64_t kFootstepStream = 0x666f6f74ull;    // "foot"
 constexpr uint64_t kSubjectStream = 0x7375626aull << 32;  // "subj"
 constexpr int kMaxSubjects = 100, kMaxPasses = 100, kMaxWalkers = 1000;
@@ -194,8 +194,7 @@ std::vector<Walker> PlanWalkers(const FootstepOptions& o, uint64_t seed) {
 
 std::vector<Foothold> SimulateWalker(const Terrain& terrain, const FootstepOptions& o, const Walker& w,
                                      double x_start, double x_end, uint64_t seed) {
-  std::string why;
-  if (!o.Check(&why)) throw Error(why);
+  ThrowIfInvalid(o, "");
   if (!(w.step_length_min_m >= 0.05 && w.step_length_max_m >= w.step_length_min_m && w.lateral_offset_m >= 0 &&
         w.phase_m >= 0))
     throw Error("footsteps: walker " + std::to_string(w.subject) + "/" + std::to_string(w.pass) +

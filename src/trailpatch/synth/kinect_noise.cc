@@ -3,13 +3,13 @@
 #include <cmath>
 #include <limits>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/synth/fast_math.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 bool InRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
@@ -45,8 +45,7 @@ double KinectNoiseOptions::QuantizeDepth(double z) const {
 
 DepthImage ApplyKinectNoise(const DepthImage& depth, const Image<float>& cos_incidence,
                             const KinectNoiseOptions& o, Rng* rng, NoiseStats* stats) {
-  std::string why;
-  if (!o.Check(&why)) throw Error(why);
+  ThrowIfInvalid(o, "");
   if (cos_incidence.width != depth.width || cos_incidence.height != depth.height)
     throw Error("ApplyKinectNoise: cos_incidence and depth sizes differ");
   NoiseStats s;

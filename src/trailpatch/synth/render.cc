@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/parallel.h"
 #include "trailpatch/util/random.h"
@@ -12,7 +13,6 @@
 namespace trailpatch {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kTile = 16;              // Cells per tile side (culling).
 constexpr int kLiftBlock = 4;          // Cells per block side of the lift (divides kTile).
 constexpr double kSubpixel = 256.0;    // Fixed-point steps per pixel of the rasteriser.
@@ -130,9 +130,8 @@ Box2d TerrainRenderer::FrustumFootprint(const Intrinsics& k, const Eigen::Isomet
 TerrainRenderer::TerrainRenderer(const Terrain& terrain, const Intrinsics& intrinsics,
                                  const RenderOptions& options, const Box2d& region, int threads)
     : terrain_(&terrain), intrinsics_(intrinsics), options_(options), region_(region) {
-  std::string why;
-  if (!options_.Check(&why)) throw Error(why);
-  if (!intrinsics_.Check(&why)) throw Error("render intrinsics: " + why);
+  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid(intrinsics_, "render intrinsics");
   if (region_.empty()) throw Error("render: empty region");
   const double c = options_.grid_cell_m;
   const double cells = (region_.x_max - region_.x_min) / c * ((region_.y_max - region_.y_min) / c);

@@ -16,7 +16,6 @@
 
 namespace trailpatch {
 
-using synth_internal::kPi;
 using synth_internal::kRockHessFactor;
 using synth_internal::kRockSlopeFactor;
 using synth_internal::kSlopeCellM;
@@ -40,8 +39,7 @@ constexpr double kBSplineBasis[4][4] = {{1.0 / 6, -3.0 / 6, 3.0 / 6, -1.0 / 6},
 }  // namespace
 
 Terrain::Terrain(TerrainDefinition definition) : def_(std::move(definition)) {
-  std::string why;
-  if (!def_.Check(&why)) throw Error("terrain definition: " + why);
+  ThrowIfInvalid(def_, "terrain definition");
   InitWaves();
   slope_bound_ += std::hypot(def_.grade_x, def_.grade_y);
   InitSpline();

@@ -14,7 +14,6 @@ namespace {
 using synth_internal::Finite;
 using synth_internal::KnownKind;
 using synth_internal::kKinds;
-using synth_internal::kPi;
 
 // Rng stream of the terrain draw (frames use streams 0..N-1).
 constexpr uint64_t kTerrainStream = 0x7465727261696eull;  // "terrain"
@@ -201,8 +200,7 @@ void GenerateTrail(const TerrainOptions& o, Rng* rng, TerrainDefinition* d) {
 }  // namespace
 
 TerrainDefinition GenerateTerrain(const TerrainOptions& o, uint64_t seed) {
-  std::string why;
-  if (!o.Check(&why)) throw Error(why);
+  ThrowIfInvalid(o, "");
   Rng rng(seed, kTerrainStream);
   TerrainDefinition d;
   d.kind = o.kind;

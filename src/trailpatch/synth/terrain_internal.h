@@ -10,12 +10,12 @@
 #include <cstdint>
 #include <string>
 
+#include "trailpatch/geometry/angles.h"
 #include "trailpatch/synth/terrain.h"
 
 namespace trailpatch {
 namespace synth_internal {
 
-constexpr double kPi = 3.14159265358979323846;
 // Limits that keep a corrupt terrain.json from asking for absurd memory.
 constexpr size_t kMaxRocks = 2000000, kMaxWaves = 64, kMaxSteps = 200000, kMaxProfile = 200000;
 constexpr double kMaxCoordinateM = 1e5;

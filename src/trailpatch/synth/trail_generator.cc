@@ -293,8 +293,7 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 
 SynthSummary GenerateSyntheticTrail(const std::string& out_dir, const SynthOptions& o) {
   const auto clock_start = std::chrono::steady_clock::now();
-  std::string why;
-  if (!o.Check(&why)) throw Error("trailpatch synth: " + why);
+  ThrowIfInvalid(o, "trailpatch synth");
   const size_t n = static_cast<size_t>(o.frames);
   SynthSummary sum;
 
