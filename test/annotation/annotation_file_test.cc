@@ -17,14 +17,7 @@ namespace {
 
 const std::string kHash = "sha256:" + std::string(64, 'a');
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 AnnotationFile Sample() {
   AnnotationFile a;

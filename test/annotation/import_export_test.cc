@@ -11,14 +11,7 @@
 namespace trailpatch {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 // A "CVAT for video 1.1" export as CVAT writes it: two tracks, interpolated and outside shapes,
 // attributes, a box track, a shape with two points.

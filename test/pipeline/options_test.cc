@@ -7,14 +7,7 @@
 namespace trailpatch {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 // Stages I-III and the numbers of stage IV are the paper's in every profile, but n_f: the
 // accurate profile's jet fit takes 100 points (AccurateNeighbourhoodOptions), the paper's 50.

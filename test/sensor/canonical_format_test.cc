@@ -63,14 +63,7 @@ Written WriteSmall(const std::string& name, int frames = 4) {
   return w;
 }
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 TEST(CanonicalFormat, RoundTripIsLossless) {
   const Written w = WriteSmall("canonical_roundtrip");

@@ -18,14 +18,7 @@
 namespace trailpatch {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 TEST(Error, FormatsFileLineFieldOnOneLine) {
   EXPECT_EQ(FormatLocation("a.csv", 3, "x", "bad\nvalue"), "a.csv:3: x: bad value");

@@ -23,6 +23,22 @@ uint64_t Stream(size_t frame, uint64_t purpose, size_t index) {
   return SplitMix64((static_cast<uint64_t>(frame) << 24) ^ (purpose << 20) ^ index);
 }
 
+// Step 10: a random n_s of the salient seeds (partial Fisher-Yates), back in raster order so the
+// output reads in image order; *dropped counts the rest.
+std::vector<int> ChooseSeeds(std::vector<int> kept, int max_seeds, uint64_t seed, size_t frame,
+                             int* dropped) {
+  if (static_cast<int>(kept.size()) <= max_seeds) return kept;
+  Rng rng(seed, Stream(frame, 1, 0));
+  for (int i = 0; i < max_seeds; ++i) {
+    const size_t j = i + rng.Below(kept.size() - i);
+    std::swap(kept[i], kept[j]);
+  }
+  *dropped = static_cast<int>(kept.size()) - max_seeds;
+  kept.resize(max_seeds);
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
 }  // namespace
 
 StatusCounts FrameResult::Counts() const {
@@ -65,19 +81,8 @@ FrameResult ProcessFrame(const Frame& frame, const PipelineOptions& options) {
   r.counts = sal.counts;
   const auto t2 = Clock::now();
 
-  // Step 10: keep a random n_s of the salient seeds (partial Fisher-Yates), then restore raster
-  // order so the output reads in image order.
-  std::vector<int> chosen = sal.kept;
-  if (static_cast<int>(chosen.size()) > options.max_seeds) {
-    Rng rng(options.seed, Stream(frame.index, 1, 0));
-    for (int i = 0; i < options.max_seeds; ++i) {
-      const size_t j = i + rng.Below(chosen.size() - i);
-      std::swap(chosen[i], chosen[j]);
-    }
-    r.subsampled_out = static_cast<int>(chosen.size()) - options.max_seeds;
-    chosen.resize(options.max_seeds);
-    std::sort(chosen.begin(), chosen.end());
-  }
+  const std::vector<int> chosen =
+      ChooseSeeds(sal.kept, options.max_seeds, options.seed, frame.index, &r.subsampled_out);
 
   // Steps 11-15 at each chosen seed (pipeline/patch_at_point.h).
   const PatchAtPointOptions stage4 = StageFourOptions(options);
