@@ -51,7 +51,7 @@ int RunAuto(int argc, char** argv) {
   const AutoRunTimings& t = r.timings;
   std::printf("auto: %zu frames processed (%zu without gravity, %zu bad), %zu patches fitted, "
               "%zu valid, dropped %.1f %%\n",
-              s.frames_processed, s.frames_without_gravity, s.bad_frames, s.patches_fitted, s.valid,
+              s.frames_processed, s.frames_without_gravity, s.bad_frames, s.patches_fitted(), s.valid,
               100.0 * s.dropped_fraction());
   std::printf("auto: median per frame %.2f ms (stage I %.2f, II-III %.2f, IV %.2f); %.0f valid "
               "patches/s on %d threads\n",

@@ -36,7 +36,7 @@ int RunHumanCommand(int argc, char** argv) {
   WriteHumanRun(h, args.Get("out"));
   const HumanRunSummary& s = h.summary;
   std::printf("human: %zu footsteps, %zu patches fitted (%zu valid, %zu rejected by validation), %zu failed\n",
-              s.footsteps, s.fitted, s.valid, s.fitted - s.valid, s.failed);
+              s.footsteps, s.fitted(), s.valid, s.rejected(), s.failed);
   for (const HumanFailure& f : h.failed)
     std::printf("  footstep %d (frame %lld): %s\n", f.footstep_id, f.frame, f.reason.c_str());
   std::printf("human: wrote %s\n", args.Get("out").c_str());

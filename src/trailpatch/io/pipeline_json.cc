@@ -20,7 +20,7 @@ Json SummaryToJson(const AutoRunSummary& s) {
               {"frames_processed", s.frames_processed},
               {"frames_without_gravity", s.frames_without_gravity},
               {"bad_frames", s.bad_frames},
-              {"patches_fitted", s.patches_fitted},
+              {"patches_fitted", s.patches_fitted()},
               {"valid", s.valid},
               {"rejected_curvature", s.rejected_curvature},
               {"rejected_residual", s.rejected_residual},

@@ -29,6 +29,7 @@ struct StatusCounts {
   void Add(FitStatus status);
   void Add(const StatusCounts& other);
   size_t validated() const { return valid + rejected(); }
+  size_t total() const { return validated() + fit_failed; }  // Every patch counted.
   size_t rejected() const { return rejected_curvature + rejected_residual + rejected_coverage; }
   double dropped_fraction() const;  // rejected / validated; 0 when none was validated.
 };

@@ -55,7 +55,6 @@ AutoRunTimings Timings(const StageSamples& s, int threads, double wall_s, size_t
 // Every frame's patch verdicts added up; frames without gravity and bad frames counted.
 void Count(const FrameResult& r, AutoRunSummary* s) {
   ++s->frames_processed;
-  s->patches_fitted += r.patches.size();
   for (const auto& p : r.patches) s->Add(p.fit.status);
 }
 

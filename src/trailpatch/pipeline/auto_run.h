@@ -41,7 +41,7 @@ struct AutoRunInput {
 struct AutoRunSummary : StatusCounts {
   size_t frames_requested = 0, frames_processed = 0;
   size_t frames_without_gravity = 0, bad_frames = 0;
-  size_t patches_fitted = 0;
+  size_t patches_fitted() const { return total(); }
 };
 
 struct BadFrame {

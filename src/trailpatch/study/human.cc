@@ -51,7 +51,6 @@ void FitFrameFootsteps(const Recording& rec, const AnnotationFile& ann, long lon
 }
 
 void Count(const HumanPatch& p, HumanRunSummary* s) {
-  ++s->fitted;
   s->Add(p.patch.fit.status);  // A patch, never fit_failed (those are listed as failed).
   s->without_don += !p.patch.has_don;
 }
@@ -93,7 +92,7 @@ Json HumanRunToJson(const HumanRun& run) {
               {"options", run.options.ToJson()},
               {"summary",
                {{"footsteps", s.footsteps},
-                {"fitted", s.fitted},
+                {"fitted", s.fitted()},
                 {"valid", s.valid},
                 {"rejected_curvature", s.rejected_curvature},
                 {"rejected_residual", s.rejected_residual},

@@ -45,7 +45,8 @@ struct HumanRunInput {
 
 // The fitted patches by verdict are its StatusCounts (patch/status.h; fit_failed stays 0).
 struct HumanRunSummary : StatusCounts {
-  size_t footsteps = 0, fitted = 0;
+  size_t footsteps = 0;
+  size_t fitted() const { return validated(); }  // Footsteps whose fit made a patch.
   size_t without_don = 0, failed = 0;
 };
 
