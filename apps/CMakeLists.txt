@@ -4,6 +4,6 @@ add_executable(trailpatch trailpatch.cc cmd_info.cc cmd_convert.cc cmd_synth.cc 
                           cmd_accuracy.cc)
 target_link_libraries(trailpatch PRIVATE trailpatch_sensor trailpatch_synth trailpatch_patch
                                          trailpatch_pipeline trailpatch_annotation trailpatch_gui
-                                         trailpatch_study trailpatch_io)
+                                         trailpatch_study trailpatch_io trailpatch_table)
 target_compile_definitions(trailpatch PRIVATE TRAILPATCH_VERSION="${PROJECT_VERSION}")
 trailpatch_set_warnings(trailpatch)

@@ -1,7 +1,11 @@
 // trailpatch auto --recording REC [--config C.json] [--thresholds T.json]
-//                 [--frames all|LIST | --frames-of A.json] [--seed S] [--threads N] --out P.json
-// The paper's automatic salient-patch pipeline (Sec. III, steps 1-15) over a recording.
+//                 [--frames all|LIST | --frames-of A.json] [--seed S] [--threads N]
+//                 --out P.json|P.sqlite [--resume]
+// The paper's automatic salient-patch pipeline (Sec. III, steps 1-15) over a recording, streamed:
+// frames are written in order as they complete (memory does not grow with the recording).
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <string>
 
 #include "commands.h"
@@ -10,6 +14,7 @@
 #include "trailpatch/annotation/frame_selection.h"
 #include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/pipeline/auto_run.h"
+#include "trailpatch/table/auto_table.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
@@ -17,7 +22,9 @@ namespace trailpatch {
 int RunAuto(int argc, char** argv) {
   ArgParser args("auto", "--recording REC --out P.json [options]");
   args.AddRequired("recording", "recording directory or ROS .bag (any supported format)");
-  args.AddRequired("out", "output JSON (timings go to the same name with .timings.json)");
+  args.AddRequired("out", "output: P.json, or P.sqlite for the patch table (timings go to the "
+                         "same name with .timings.json)");
+  args.AddFlag("resume", "continue the interrupted run whose table is --out (P.sqlite only)");
   AddPipelineOptions(&args, "pipeline options JSON (unknown keys are errors)");
   args.AddOption("thresholds", "thresholds JSON from `trailpatch thresholds` (phi_d, phi_g, kappa)");
   args.AddOption("frames", "all, or a list like 0,5,10-20", "all");
@@ -42,11 +49,25 @@ int RunAuto(int argc, char** argv) {
                                    : ParseFrameList(args.Get("frames"), rec->size());
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
-  const AutoRun r = RunAuto(*rec, o);
 
   const std::string out = args.Get("out");
+  const bool table = IsTablePath(out);
+  const bool resume = args.Has("resume");
+  if (resume && !table) throw Error("trailpatch auto: --resume needs a table output (--out P.sqlite)");
+  std::vector<size_t> frames = o.frames;
+  if (frames.empty())
+    for (size_t i = 0; i < rec->size(); ++i) frames.push_back(i);
+  std::optional<AutoRunResume> state;
+  if (resume) {
+    state = ReadAutoTableResume(out, AutoRunHeader(*rec, o), frames);
+    std::printf("auto: resuming %s after %zu of %zu frames\n", out.c_str(), state->frames_done, frames.size());
+  }
   const std::string timings = TimingsPathFor(out);
-  WriteAutoRun(r, out, timings);
+  std::unique_ptr<AutoRunSink> sink;
+  if (table) sink = std::make_unique<AutoTableWriter>(out, frames, resume);
+  else sink = std::make_unique<AutoJsonWriter>(out, timings);
+  const AutoRun r = StreamAuto(*rec, o, sink.get(), state ? &*state : nullptr);
+  if (table) WriteJsonFile(timings, AutoRunTimingsToJson(r));
   const AutoRunSummary& s = r.summary;
   const AutoRunTimings& t = r.timings;
   std::printf("auto: %zu frames processed (%zu without gravity, %zu bad), %zu patches fitted, "

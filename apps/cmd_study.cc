@@ -10,6 +10,7 @@
 #include "trailpatch/study/human.h"
 #include "trailpatch/measures/measures.h"
 #include "trailpatch/study/report.h"
+#include "trailpatch/study/report_input.h"
 #include "trailpatch/measures/table1.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/hash.h"

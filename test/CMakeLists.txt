@@ -20,6 +20,7 @@ add_subdirectory(patch)
 add_subdirectory(pipeline)
 add_subdirectory(annotation)
 add_subdirectory(io)
+add_subdirectory(table)
 add_subdirectory(study)
 add_subdirectory(report)
 

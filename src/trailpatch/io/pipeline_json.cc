@@ -1,6 +1,10 @@
 #include "trailpatch/io/pipeline_json.h"
 
+#include <cstdio>
+#include <cstring>
+
 #include "trailpatch/patch/patch.h"
+#include "trailpatch/util/error.h"
 #include "trailpatch/util/strings.h"
 
 namespace trailpatch {
@@ -124,10 +128,9 @@ Json AutoRunToJson(const AutoRun& run) {
 Json AutoRunTimingsToJson(const AutoRun& run) {
   const AutoRunTimings& t = run.timings;
   Json frames = Json::array();
-  for (const FrameResult& r : run.frames) {
-    if (!r.processed) continue;
-    Json tj = TimingsToJson(r.timings);
-    tj["frame"] = r.frame;
+  for (const auto& [frame, timings] : t.frames) {
+    Json tj = TimingsToJson(timings);
+    tj["frame"] = frame;
     frames.push_back(tj);
   }
   return Json{{"tool", "trailpatch auto"},
@@ -149,6 +152,72 @@ std::string TimingsPathFor(const std::string& path) {
 void WriteAutoRun(const AutoRun& run, const std::string& path, const std::string& timings_path) {
   WriteJsonFile(path, AutoRunToJson(run));
   WriteJsonFile(timings_path.empty() ? TimingsPathFor(path) : timings_path, AutoRunTimingsToJson(run));
+}
+
+namespace {
+
+// A value dumped at nesting depth `indent / 2`: its inner lines shifted right (JSON strings hold
+// no raw newline, so every newline is the dump's own).
+std::string Indented(const std::string& dump, const std::string& indent) {
+  std::string out = indent;
+  out.reserve(dump.size() + dump.size() / 8);
+  for (char c : dump) {
+    out += c;
+    if (c == '\n') out += indent;
+  }
+  return out;
+}
+
+constexpr const char* kEmptyFrames = "\n  \"frames\": []";
+
+}  // namespace
+
+AutoJsonWriter::AutoJsonWriter(std::string path, std::string timings_path)
+    : path_(std::move(path)),
+      timings_path_(timings_path.empty() ? TimingsPathFor(path_) : std::move(timings_path)),
+      spool_path_(path_ + ".frames.partial") {}
+
+AutoJsonWriter::~AutoJsonWriter() {
+  if (spool_.is_open()) spool_.close();
+  std::remove(spool_path_.c_str());
+}
+
+void AutoJsonWriter::Begin(const AutoRun&) {
+  spool_.open(spool_path_, std::ios::binary | std::ios::trunc);
+  if (!spool_) throw Error(spool_path_ + ": cannot write the frames being streamed");
+  frames_ = 0;
+}
+
+void AutoJsonWriter::Frame(const FrameResult& frame) {
+  if (frames_++ > 0) spool_ << ",\n";
+  spool_ << Indented(FrameResultToJson(frame).dump(2), "    ");
+  if (!spool_) throw Error(spool_path_ + ": write failed (disk full?)");
+}
+
+void AutoJsonWriter::End(const AutoRun& run) {
+  spool_.close();
+  if (!spool_) throw Error(spool_path_ + ": write failed (disk full?)");
+  const std::string top = DumpJson(AutoRunToJson(run));  // run.frames is empty: "frames": [].
+  const size_t at = top.find(kEmptyFrames);
+  if (at == std::string::npos) throw Error(path_ + ": internal error: no frames key to fill");
+  WriteFileAtomicWith(path_, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(top.data(), static_cast<std::streamsize>(at));
+    out << "\n  \"frames\": ";
+    if (frames_ == 0) {
+      out << "[]";
+    } else {
+      out << "[\n";
+      std::ifstream in(spool_path_, std::ios::binary);
+      out << in.rdbuf();
+      out << "\n  ]";
+    }
+    const size_t rest = at + std::strlen(kEmptyFrames);
+    out.write(top.data() + rest, static_cast<std::streamsize>(top.size() - rest));
+    return static_cast<bool>(out);
+  });
+  std::remove(spool_path_.c_str());
+  WriteJsonFile(timings_path_, AutoRunTimingsToJson(run));
 }
 
 }  // namespace trailpatch

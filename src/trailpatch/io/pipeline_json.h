@@ -3,6 +3,7 @@
 // clock per frame and stage, medians, patches per second). The keys are README "auto".
 #pragma once
 
+#include <fstream>
 #include <string>
 
 #include "trailpatch/patch/fit.h"
@@ -31,5 +32,25 @@ Json AutoRunTimingsToJson(const AutoRun& run);
 std::string TimingsPathFor(const std::string& path);
 // Writes both files (atomically); `timings_path` empty: TimingsPathFor(path).
 void WriteAutoRun(const AutoRun& run, const std::string& path, const std::string& timings_path = "");
+
+// The same two files written as the run streams (StreamAuto): each frame's JSON goes to
+// PATH.frames.partial as it arrives and End assembles PATH from it (atomically, byte-identical
+// to WriteAutoRun's), so memory does not grow with the frames. A run killed before End leaves
+// the previous PATH untouched.
+class AutoJsonWriter : public AutoRunSink {
+ public:
+  explicit AutoJsonWriter(std::string path, std::string timings_path = "");
+  ~AutoJsonWriter() override;  // Removes the spool.
+  void Begin(const AutoRun& run) override;
+  void Frame(const FrameResult& frame) override;
+  void Bad(const BadFrame&) override {}
+  void End(const AutoRun& run) override;
+  const std::string& timings_path() const { return timings_path_; }
+
+ private:
+  std::string path_, timings_path_, spool_path_;
+  std::ofstream spool_;
+  size_t frames_ = 0;
+};
 
 }  // namespace trailpatch

@@ -1,7 +1,10 @@
 #include "trailpatch/io/study_json.h"
 
 #include <algorithm>
+#include <map>
+#include <memory>
 
+#include "trailpatch/patch/patch.h"
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
@@ -138,6 +141,80 @@ size_t ProcessedFrames(const Json& automatic) {
   return n;
 }
 
-ReportInput ReadReportInput(const std::string& path) { return {ReadJsonFile(path), path}; }
+long long ChooseSceneFrame(const std::vector<SceneFrame>& frames, long long wanted) {
+  long long best = -1;
+  int best_valid = -1;
+  for (const SceneFrame& f : frames) {
+    if ((wanted < 0 && f.valid > best_valid) || f.frame == wanted) {
+      best = f.frame;
+      best_valid = f.valid;
+    }
+  }
+  return best;
+}
+
+namespace {
+
+Patch PatchFromFields(const JsonReader& p) {
+  Patch patch;
+  const auto k = p["k"].Numbers(2), r = p["r"].Numbers(3), c = p["center"].Numbers(3),
+             d = p["d"].Numbers(2);
+  patch.k = {k[0], k[1]};
+  patch.r = {r[0], r[1], r[2]};
+  patch.c = {c[0], c[1], c[2]};
+  patch.d = {d[0], d[1]};
+  if (!ParseSurfaceType(p["surface"].String(), &patch.surface)) p["surface"].Fail("unknown surface type");
+  if (!ParseBoundaryType(p["boundary"].String(), &patch.boundary)) p["boundary"].Fail("unknown boundary type");
+  return patch;
+}
+
+}  // namespace
+
+ReportInput ReportInputFromJsonFile(const std::string& path) {
+  auto json = std::make_shared<const Json>(ReadJsonFile(path));
+  const Json& j = *json;
+  ReportInput in;
+  in.path = path;
+  const JsonReader r(j, path);
+  const bool automatic = r.String("tool", "") == "trailpatch auto";
+  if (j.contains("input") && j["input"].is_object()) {
+    in.recording = j["input"].value("recording", "");
+    in.format = j["input"].value("format", "");
+    in.recording_hash = j["input"].value("content_hash", "");
+  }
+  in.options = j.value("options", Json::object());
+  if (!automatic) {
+    in.samples = HumanSamples(j, path);
+    return in;
+  }
+  in.thresholds = j.value("thresholds", Json(nullptr));
+  in.samples = AutoSamples(j, path, &in.drops);
+  in.processed_frames = ProcessedFrames(j);
+  const JsonReader frames = r["frames"];
+  std::map<long long, size_t> index;
+  for (size_t i = 0; i < frames.Size(); ++i) {
+    const JsonReader f = frames.At(i);
+    if (!f["processed"].Bool()) continue;
+    const long long frame = f["frame"].Integer();
+    in.frames.push_back({frame, f["seeds"]["valid"].json().get<int>()});
+    index[frame] = i;
+  }
+  in.frame_patches = [json, index, path](long long frame) {
+    std::vector<InputPatch> out;
+    const auto it = index.find(frame);
+    if (it == index.end()) return out;
+    const JsonReader patches = JsonReader(*json, path)["frames"].At(it->second)["patches"];
+    for (size_t i = 0; i < patches.Size(); ++i) {
+      const JsonReader p = patches.At(i);
+      const std::string status = p["status"].String();
+      if (status == "fit_failed") continue;
+      FitStatus verdict = FitStatus::kTooFewPoints;  // Grey, should another verdict appear.
+      ParseVerdict(status, &verdict);
+      out.push_back({PatchFromFields(p), verdict, status});
+    }
+    return out;
+  };
+  return in;
+}
 
 }  // namespace trailpatch

@@ -3,11 +3,14 @@
 // io sits above study/measures + table1 (target trailpatch_measures) and below the rest of study.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "trailpatch/stats/statistics.h"
 #include "trailpatch/measures/measures.h"
 #include "trailpatch/measures/table1.h"
+#include "trailpatch/patch/fit.h"
 #include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
@@ -35,11 +38,40 @@ MeasureSamples AutoSamples(const Json& automatic, const std::string& file, DropC
 // Frames of an auto output that were processed (for "same frames as above").
 size_t ProcessedFrames(const Json& automatic);
 
-// A `human` or `auto` output as the report reads it: the parsed file and its path.
-struct ReportInput {
-  Json json;
-  std::string path;
+// A fitted patch as the report's scene draws it, with its verdict ("valid", "rejected_...").
+struct InputPatch {
+  Patch patch;
+  FitStatus verdict = FitStatus::kOk;
+  std::string status;
 };
-ReportInput ReadReportInput(const std::string& path);  // ReadJsonFile's errors.
+
+// One processed auto frame as the report's scene chooser sees it.
+struct SceneFrame {
+  long long frame = 0;
+  int valid = 0;  // Its valid patches.
+};
+
+// What the report reads of one `human` or `auto` output, whatever its format (H.json, P.json,
+// P.sqlite) or whether it was read back or gathered while the run streamed (experiment): the
+// measures, counts and identity, never the whole file.
+struct ReportInput {
+  std::string path;
+  std::string recording, format, recording_hash;
+  Json options = Json::object();
+  Json thresholds;                 // auto: as recorded (null when none).
+  MeasureSamples samples;          // human: the fitted patches; auto: the valid ones.
+  DropCounts drops;                // auto.
+  size_t processed_frames = 0;     // auto.
+  std::vector<SceneFrame> frames;  // auto: the processed frames, in order.
+  // auto: the fitted patches of one of `frames` (the scene's), read when asked.
+  std::function<std::vector<InputPatch>(long long frame)> frame_patches;
+};
+
+// The scene's frame: `wanted` when it is among `frames` (>= 0), else the first with most valid
+// patches; -1 when there is none.
+long long ChooseSceneFrame(const std::vector<SceneFrame>& frames, long long wanted);
+
+// H.json / P.json (by its "tool"); the auto file's DOM is kept for frame_patches.
+ReportInput ReportInputFromJsonFile(const std::string& path);
 
 }  // namespace trailpatch

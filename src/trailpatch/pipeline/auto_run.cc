@@ -5,7 +5,7 @@
 
 #include "trailpatch/stats/statistics.h"
 #include "trailpatch/util/error.h"
-#include "trailpatch/util/parallel.h"
+#include "trailpatch/util/ordered_parallel.h"
 #include "trailpatch/util/progress.h"
 
 namespace trailpatch {
@@ -60,55 +60,100 @@ void Count(const FrameResult& r, AutoRunSummary* s) {
 
 }  // namespace
 
-AutoRun RunAuto(const Recording& rec, const AutoRunOptions& o) {
+AutoRun AutoRunHeader(const Recording& rec, const AutoRunOptions& o) {
   AutoRun out;
   out.version = o.version;
   out.options = o.pipeline;
   out.thresholds = o.thresholds;
   if (o.thresholds) ApplyThresholds(o.thresholds->values, &out.options);
   ThrowIfInvalid(out.options, "pipeline options");
+  out.input = {std::filesystem::absolute(rec.path()).lexically_normal().string(), rec.format(),
+               RecordingContentHash(rec), rec.size()};
+  return out;
+}
+
+AutoRun StreamAuto(const Recording& rec, const AutoRunOptions& o, AutoRunSink* sink,
+                   const AutoRunResume* resume, size_t window) {
+  AutoRun out = AutoRunHeader(rec, o);
   std::vector<size_t> frames = o.frames;
   if (frames.empty())
     for (size_t i = 0; i < rec.size(); ++i) frames.push_back(i);
-  out.input = {std::filesystem::absolute(rec.path()).lexically_normal().string(), rec.format(),
-               RecordingContentHash(rec), rec.size()};
+  AutoRunSummary& s = out.summary;
+  s.frames_requested = frames.size();
+  size_t first = 0;
+  if (resume) {
+    if (resume->frames_done > frames.size())
+      throw Error("auto: the run to resume has more frames than are requested");
+    first = resume->frames_done;
+    static_cast<StatusCounts&>(s) = resume->summary;
+    s.frames_processed = resume->summary.frames_processed;
+    s.frames_without_gravity = resume->summary.frames_without_gravity;
+    out.bad_frames = resume->bad_frames;
+  }
+  sink->Begin(out);
 
-  std::vector<Slot> slots(frames.size());
+  StageSamples samples;
   const auto start = std::chrono::steady_clock::now();
   {
-    Progress progress("auto", o.progress ? frames.size() : 0);
-    ParallelFor(frames.size(), o.threads, [&](size_t k) {
-      FrameReadResult fr = rec.TryRead(frames[k]);
-      if (!fr.ok) {
-        slots[k].error = fr.error;
-      } else {
-        slots[k].ok = true;
-        slots[k].result = ProcessFrame(fr.frame, out.options);
-      }
-      if (o.progress) progress.Tick();
-    });
+    Progress progress("auto", o.progress ? frames.size() - first : 0);
+    OrderedParallelFor<Slot>(
+        frames.size() - first, o.threads, window,
+        [&](size_t k) {
+          Slot slot;
+          FrameReadResult fr = rec.TryRead(frames[first + k]);
+          if (!fr.ok) {
+            slot.error = fr.error;
+          } else {
+            slot.ok = true;
+            slot.result = ProcessFrame(fr.frame, out.options);
+          }
+          if (o.progress) progress.Tick();
+          return slot;
+        },
+        [&](size_t k, Slot&& slot) {
+          if (!slot.ok) {
+            out.bad_frames.push_back({frames[first + k], slot.error});
+            sink->Bad(out.bad_frames.back());
+            return;
+          }
+          if (slot.result.processed) {
+            Count(slot.result, &s);
+            samples.Add(slot.result.timings);
+            out.timings.frames.emplace_back(slot.result.frame, slot.result.timings);
+          } else {
+            ++s.frames_without_gravity;
+          }
+          sink->Frame(slot.result);
+        });
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  AutoRunSummary& s = out.summary;
-  s.frames_requested = frames.size();
-  StageSamples samples;
-  for (size_t k = 0; k < slots.size(); ++k) {
-    if (!slots[k].ok) {
-      out.bad_frames.push_back({frames[k], slots[k].error});
-      continue;
-    }
-    if (slots[k].result.processed) {
-      Count(slots[k].result, &s);
-      samples.Add(slots[k].result.timings);
-    } else {
-      ++s.frames_without_gravity;
-    }
-    out.frames.push_back(std::move(slots[k].result));
-  }
   s.bad_frames = out.bad_frames.size();
-  out.timings = Timings(samples, o.threads, wall_s, s.valid);
+  auto per_frame = std::move(out.timings.frames);
+  out.timings = Timings(samples, o.threads, wall_s, s.valid - (resume ? resume->summary.valid : 0));
+  out.timings.frames = std::move(per_frame);
+  sink->End(out);
+  return out;
+}
+
+namespace {
+
+// Keeps every frame: RunAuto's in-memory result.
+class CollectSink : public AutoRunSink {
+ public:
+  void Begin(const AutoRun&) override {}
+  void Frame(const FrameResult& f) override { frames.push_back(f); }
+  void Bad(const BadFrame&) override {}
+  void End(const AutoRun&) override {}
+  std::vector<FrameResult> frames;
+};
+
+}  // namespace
+
+AutoRun RunAuto(const Recording& rec, const AutoRunOptions& o) {
+  CollectSink sink;
+  AutoRun out = StreamAuto(rec, o, &sink);
+  out.frames = std::move(sink.frames);
   return out;
 }
 

@@ -1,10 +1,13 @@
 // `trailpatch auto` as a library call: the pipeline over chosen frames of a recording, frames in
 // parallel, results in frame order (byte-identical output for a seed whatever the thread count).
 // RunAuto returns data (the way Ceres returns Solver::Summary); io/pipeline_json.h turns it into
-// P.json and P.timings.json.
+// P.json and P.timings.json. StreamAuto hands each frame to a sink as soon as it and its
+// predecessors are done, keeping a bounded window in memory: how long recordings are run
+// (io/pipeline_json.h and table/auto_table.h write P.json and P.sqlite that way).
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -61,6 +64,9 @@ struct AutoRunTimings {
   size_t warmup_frames = 0;
   std::optional<StageTimings> warmup_median_ms;  // Of each thread's first frame; none when none.
   double valid_patches_per_s = 0;
+  // Every processed frame's times, frame order (P.timings.json's "frames"): of this run only, so
+  // a resumed run has the frames it processed.
+  std::vector<std::pair<size_t, StageTimings>> frames;
 };
 
 struct AutoRun {
@@ -75,5 +81,47 @@ struct AutoRun {
 };
 
 AutoRun RunAuto(const Recording& recording, const AutoRunOptions& options);
+
+// Receives a run as it happens: Begin with the identity and resolved options, then every
+// requested frame in order (Frame, or Bad for one that could not be read), then End with the
+// summary, bad_frames and timings. AutoRun::frames stays empty throughout.
+class AutoRunSink {
+ public:
+  virtual ~AutoRunSink() = default;
+  virtual void Begin(const AutoRun& run) = 0;
+  virtual void Frame(const FrameResult& frame) = 0;
+  virtual void Bad(const BadFrame& bad) = 0;
+  virtual void End(const AutoRun& run) = 0;
+};
+
+// Hands a run to several sinks (a file writer and the report's collector, say), in order.
+class AutoRunTee : public AutoRunSink {
+ public:
+  explicit AutoRunTee(std::vector<AutoRunSink*> sinks) : sinks_(std::move(sinks)) {}
+  void Begin(const AutoRun& run) override { for (auto* s : sinks_) s->Begin(run); }
+  void Frame(const FrameResult& frame) override { for (auto* s : sinks_) s->Frame(frame); }
+  void Bad(const BadFrame& bad) override { for (auto* s : sinks_) s->Bad(bad); }
+  void End(const AutoRun& run) override { for (auto* s : sinks_) s->End(run); }
+
+ private:
+  std::vector<AutoRunSink*> sinks_;
+};
+
+// What an earlier, interrupted run of the same job completed (`auto --resume`): its first
+// `frames_done` requested frames, their counts and bad frames. Those frames are not run again.
+struct AutoRunResume {
+  size_t frames_done = 0;
+  AutoRunSummary summary;  // Counts of those frames (frames_requested unused).
+  std::vector<BadFrame> bad_frames;
+};
+
+// The header of a run (version, input, resolved options, thresholds) without running it: what
+// Begin receives and what a resumed table must match.
+AutoRun AutoRunHeader(const Recording& recording, const AutoRunOptions& options);
+
+// The run in bounded memory: at most `window` frames (0: 4 per thread) done but not yet handed
+// to the sink. Returns the run as End saw it (no frames).
+AutoRun StreamAuto(const Recording& recording, const AutoRunOptions& options, AutoRunSink* sink,
+                   const AutoRunResume* resume = nullptr, size_t window = 0);
 
 }  // namespace trailpatch

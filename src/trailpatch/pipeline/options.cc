@@ -89,7 +89,10 @@ Json ThresholdsFile::ToJson() const {
 
 ThresholdsFile ThresholdsFile::Read(const std::string& path) {
   const Json j = ReadJsonFile(path);
-  const JsonReader r(j, path);
+  return FromJson(JsonReader(j, path));
+}
+
+ThresholdsFile ThresholdsFile::FromJson(const JsonReader& r) {
   r.RejectUnknownKeys({"don_max_deg", "dong_max_deg", "kmin_min", "kmax_max", "source",
                        "statistics"});
   ThresholdsFile f;

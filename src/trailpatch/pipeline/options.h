@@ -75,6 +75,7 @@ struct ThresholdsFile {
   Json ToJson() const;  // {"don_max_deg", "dong_max_deg", "kmin_min", "kmax_max", "source"}.
   // Throws Error naming the file and the field; its "statistics" are accepted and ignored.
   static ThresholdsFile Read(const std::string& path);
+  static ThresholdsFile FromJson(const JsonReader& j);  // The same checks, errors naming j's file.
 };
 
 }  // namespace trailpatch

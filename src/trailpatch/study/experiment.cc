@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "trailpatch/annotation/annotation.h"
 #include "trailpatch/annotation/frame_selection.h"
@@ -16,6 +17,8 @@
 #include "trailpatch/study/human.h"
 #include "trailpatch/measures/measures.h"
 #include "trailpatch/study/report.h"
+#include "trailpatch/study/report_input.h"
+#include "trailpatch/table/auto_table.h"
 #include "trailpatch/measures/table1.h"
 #include "trailpatch/synth/trail_generator.h"
 #include "trailpatch/util/error.h"
@@ -72,6 +75,7 @@ struct Config {
   PipelineOptions pipeline;
   int threads = 0;
   ReportOptions report;
+  std::string auto_format = "json";  // The auto outputs: "json" (P.json) or "sqlite" (P.sqlite).
   std::vector<Entry> entries;
 };
 
@@ -101,6 +105,11 @@ void ReadOptions(const JsonReader& c, const ExperimentOptions& eo, Config* confi
   std::string no_display;
   if (ro.scene == SceneMode::kOn && !SceneRenderingAvailable(&no_display)) throw Error(no_display);
   config->report = ro;
+  if (c.Has("auto_format")) {
+    config->auto_format = c["auto_format"].String();
+    if (config->auto_format != "json" && config->auto_format != "sqlite")
+      c["auto_format"].Fail("expected json or sqlite, got '" + config->auto_format + "'");
+  }
 }
 
 // The recordings: given ones resolved, synthetic ones generated (or reused) under DIR/data.
@@ -164,12 +173,18 @@ std::vector<ReportInput> RunAutos(const Config& config, const ThresholdsFile& th
     ao.threads = config.threads;
     ao.progress = eo.progress;
     ao.version = eo.version;
-    const AutoRun r = RunAuto(*rec, ao);
-    const std::string path = out_dir + "/auto/" + e.name + ".json";
-    WriteAutoRun(r, path);
+    // Streamed to the file and to the report's collector: nothing is read back.
+    const std::string path = out_dir + "/auto/" + e.name + "." + config.auto_format;
+    std::unique_ptr<AutoRunSink> writer;
+    if (config.auto_format == "sqlite") writer = std::make_unique<AutoTableWriter>(path, ao.frames, false);
+    else writer = std::make_unique<AutoJsonWriter>(path);
+    AutoReportCollector collector(path, config.report.scene_frame);
+    AutoRunTee tee({writer.get(), &collector});
+    const AutoRun r = StreamAuto(*rec, ao, &tee);
+    if (config.auto_format == "sqlite") WriteJsonFile(TimingsPathFor(path), AutoRunTimingsToJson(r));
     result->auto_frames += r.summary.frames_processed;
     result->auto_valid_patches += r.summary.valid;
-    autos.push_back(ReadReportInput(path));
+    autos.push_back(collector.Take());
   }
   return autos;
 }
@@ -202,7 +217,8 @@ ExperimentResult RunExperiment(const std::string& config_path, const std::string
   const auto t_start = std::chrono::steady_clock::now();
   const Json cj = ReadJsonFile(config_path);
   const JsonReader c(cj, config_path);
-  c.RejectUnknownKeys({"name", "recordings", "pipeline", "thresholds", "seed", "threads", "scene"});
+  c.RejectUnknownKeys({"name", "recordings", "pipeline", "thresholds", "seed", "threads", "scene",
+                       "auto_format"});
   Config config;
   config.dir = fs::absolute(config_path).parent_path().string();
   ReadOptions(c, eo, &config);
@@ -219,7 +235,7 @@ ExperimentResult RunExperiment(const std::string& config_path, const std::string
   MeasureSamples man;
   ThresholdsSource sources;
   for (const ReportInput& h : humans) {
-    man.Append(HumanSamples(h.json, h.path));
+    man.Append(h.samples);
     sources.human.push_back({h.path, FileContentHash(h.path)});
   }
   sources.config = config_path;

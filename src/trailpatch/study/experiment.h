@@ -8,10 +8,12 @@
 //                                             "subjects": 1, "passes": 1}}],
 //          "pipeline": {...PipelineOptions overrides...},    (optional)
 //          "thresholds": "T.json",   (optional: used by auto instead of the derived thresholds)
-//          "seed": 1, "threads": 0, "scene": "auto|on|off"}  (optional)
+//          "seed": 1, "threads": 0, "scene": "auto|on|off",   (optional)
+//          "auto_format": "json|sqlite"}  (optional: auto/NAME.json or the table auto/NAME.sqlite)
 // A "synth" entry generates the recording (with its simulated footsteps) into DIR/data/NAME,
 // reusing it when an identical one is already there.
-// DIR: data/, human/NAME.json, thresholds.json, auto/NAME.json (+ .timings.json), report/
+// Auto streams (bounded memory): its frames go to the file and to the report as they complete.
+// DIR: data/, human/NAME.json, thresholds.json, auto/NAME.json|sqlite (+ .timings.json), report/
 // (index.html, table1.*, fig6*.png, scene.png, report.json), experiment.json.
 #pragma once
 

@@ -30,45 +30,17 @@ std::string Html(const std::string& s) {
   return o;
 }
 
-Patch PatchFromFields(const JsonReader& p) {
-  Patch patch;
-  const auto k = p["k"].Numbers(2), r = p["r"].Numbers(3), c = p["center"].Numbers(3),
-             d = p["d"].Numbers(2);
-  patch.k = {k[0], k[1]};
-  patch.r = {r[0], r[1], r[2]};
-  patch.c = {c[0], c[1], c[2]};
-  patch.d = {d[0], d[1]};
-  if (!ParseSurfaceType(p["surface"].String(), &patch.surface)) p["surface"].Fail("unknown surface type");
-  if (!ParseBoundaryType(p["boundary"].String(), &patch.boundary)) p["boundary"].Fail("unknown boundary type");
-  return patch;
-}
-
 // The 3D picture: the chosen frame's cloud with its fitted patches coloured by status.
 SceneResult RenderScene(const ReportInput& a, const std::string& out_dir, const ReportOptions& o) {
-  const JsonReader r(a.json, a.path);
-  const JsonReader frames = r["frames"];
-  long long best = -1;
-  size_t best_index = 0;
-  int best_valid = -1;
-  for (size_t i = 0; i < frames.Size(); ++i) {
-    const JsonReader f = frames.At(i);
-    if (!f["processed"].Bool()) continue;
-    const long long index = f["frame"].Integer();
-    const int valid = f["seeds"]["valid"].json().get<int>();
-    if ((o.scene_frame < 0 && valid > best_valid) || index == o.scene_frame) {
-      best = index;
-      best_index = i;
-      best_valid = valid;
-    }
-  }
+  const long long best = ChooseSceneFrame(a.frames, o.scene_frame);
   SceneResult scene;
   if (best < 0) {
     scene.why = "no processed frame to draw";
     return scene;
   }
   RecordingOptions ro;
-  ro.format = r["input"]["format"].String();
-  const auto rec = OpenRecording(r["input"]["recording"].String(), ro);
+  ro.format = a.format;
+  const auto rec = OpenRecording(a.recording, ro);
   const Frame frame = rec->Read(static_cast<size_t>(best));
   PatchSceneSpec spec;
   spec.cloud = BackProject(frame.depth_m, frame.intrinsics);
@@ -76,15 +48,9 @@ SceneResult RenderScene(const ReportInput& a, const std::string& out_dir, const 
   spec.up_in_cam = -frame.gravity_in_cam;
   spec.title = std::filesystem::path(rec->path()).filename().string() + "  frame " + std::to_string(best);
   spec.stride = 2;
-  const JsonReader patches = frames.At(best_index)["patches"];
-  for (size_t i = 0; i < patches.Size(); ++i) {
-    const JsonReader p = patches.At(i);
-    const std::string status = p["status"].String();
-    if (status == "fit_failed") continue;
-    FitStatus verdict = FitStatus::kTooFewPoints;  // Grey, should another verdict appear.
-    ParseVerdict(status, &verdict);
-    spec.patches.push_back({PatchFromFields(p), verdict});
-    scene.patches[status]++;
+  for (const InputPatch& p : a.frame_patches(best)) {
+    spec.patches.push_back({p.patch, p.verdict});
+    scene.patches[p.status]++;
   }
   WritePatchScene(out_dir + "/scene.png", spec);
   scene.rendered = true;
@@ -109,22 +75,21 @@ struct Inputs {
 Inputs ReadInputs(const std::vector<ReportInput>& human, const std::vector<ReportInput>& automatic) {
   Inputs in;
   for (const auto& h : human) {
-    in.man.Append(HumanSamples(h.json, h.path));
+    in.man.Append(h.samples);
     in.json["human"].push_back({{"file", h.path},
                                 {"content_hash", FileContentHash(h.path)},
-                                {"recording_hash", h.json["input"].value("content_hash", "")},
-                                {"options", h.json.value("options", Json::object())}});
+                                {"recording_hash", h.recording_hash},
+                                {"options", h.options}});
   }
   for (const auto& a : automatic) {
-    DropCounts d;
-    in.aut.Append(AutoSamples(a.json, a.path, &d));
-    in.drops.Add(d);
-    in.frames += ProcessedFrames(a.json);
+    in.aut.Append(a.samples);
+    in.drops.Add(a.drops);
+    in.frames += a.processed_frames;
     in.json["auto"].push_back({{"file", a.path},
                                {"content_hash", FileContentHash(a.path)},
-                               {"recording_hash", a.json["input"].value("content_hash", "")},
-                               {"options", a.json.value("options", Json::object())},
-                               {"thresholds", a.json.value("thresholds", Json(nullptr))}});
+                               {"recording_hash", a.recording_hash},
+                               {"options", a.options},
+                               {"thresholds", a.thresholds}});
   }
   return in;
 }

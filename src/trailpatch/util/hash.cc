@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cstring>
+#include <fstream>
+#include <vector>
 
 #include "trailpatch/util/atomic_file.h"
+#include "trailpatch/util/error.h"
 
 namespace trailpatch {
 namespace {
@@ -88,7 +91,17 @@ std::string Sha256Hex(std::string_view data) {
 }
 
 std::string FileContentHash(const std::string& path) {
-  return "sha256:" + Sha256Hex(ReadFileToString(path));
+  // In chunks: outputs of long runs are gigabytes.
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowError(path, std::string("cannot open file: ") + std::strerror(errno));
+  Sha256 h;
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    h.Update(buf.data(), static_cast<size_t>(in.gcount()));
+  }
+  if (in.bad()) ThrowError(path, "read failed");
+  return "sha256:" + h.HexDigest();
 }
 
 }  // namespace trailpatch

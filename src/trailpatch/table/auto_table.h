@@ -1,0 +1,78 @@
+// P.sqlite: `trailpatch auto`'s output as an SQLite table, written frame by frame as the run
+// streams (one transaction per frame, in frame order), readable while partial and after a kill.
+// Same content as P.json (README "Output formats"): the input identity, the resolved options and
+// thresholds, every frame, every patch, the bad frames; numbers equal to P.json's bit for bit
+// (stored as the same doubles, or as the integers they are made from); no timings (those go to
+// P.sqlite.timings.json), so the file is the same bytes for a seed whatever --threads is, and a
+// resumed run gives the bytes of an uninterrupted one.
+//
+// Tables: meta(key, value), frames (one row per requested frame that was read), bad_frames,
+// patches (packed: pixel, codes and coverage as integers, frame and seed index in the rowid),
+// names (codes to names), and the view patch_view with one documented column per P.json key.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "trailpatch/pipeline/auto_run.h"
+
+namespace trailpatch {
+
+class SqliteDb;
+class SqliteStatement;
+
+inline constexpr const char* kAutoTableFormat = "trailpatch auto table 1";
+
+// A table output: the path ends in .sqlite (or .db). ".h5" is refused with the reason.
+bool IsTablePath(const std::string& path);
+
+class AutoTableWriter : public AutoRunSink {
+ public:
+  // `frames`: the requested frames (resolved), recorded so --resume can check them. With
+  // `resume` the table must hold what ReadAutoTableResume checked; otherwise it is created anew
+  // (an existing file is replaced).
+  AutoTableWriter(std::string path, std::vector<size_t> frames, bool resume);
+  ~AutoTableWriter() override;
+  void Begin(const AutoRun& run) override;
+  void Frame(const FrameResult& frame) override;
+  void Bad(const BadFrame& bad) override;
+  void End(const AutoRun& run) override;
+
+ private:
+  void Prepare();
+  std::string path_;
+  std::vector<size_t> frames_;
+  bool resume_;
+  int index_bits_ = 0;
+  std::unique_ptr<SqliteDb> db_;
+  std::unique_ptr<SqliteStatement> insert_frame_, insert_patch_, insert_bad_;
+};
+
+// What an interrupted table holds, checked against the run about to continue it: the same
+// recording (path, format, content hash), options, thresholds, version and requested frames.
+// Throws one line naming the first mismatch. A table with no frame yet resumes from 0.
+AutoRunResume ReadAutoTableResume(const std::string& path, const AutoRun& header,
+                                  const std::vector<size_t>& frames);
+
+// A table read back. complete = false for a run that did not finish (killed): then summary
+// counts the frames it holds and `frames_requested` says how many were asked for.
+struct AutoTable {
+  AutoRun run;  // version, input, options, thresholds, summary, bad_frames; frames when read.
+  bool complete = false;
+  size_t frames_done = 0;  // Frames (and bad frames) it holds.
+};
+
+// Reads the header and counts, and calls `frame` for each frame in order (none if empty).
+// Warns on stderr (naming the file) when the run did not finish, unless `warn` is false. Throws
+// Error naming the file for a file that is not an auto table.
+AutoTable ReadAutoTable(const std::string& path,
+                        const std::function<void(const FrameResult&)>& frame = nullptr,
+                        bool warn = true);
+
+// One frame of a table (with its patches), or nothing when the table does not hold it.
+std::optional<FrameResult> ReadAutoTableFrame(const std::string& path, size_t frame);
+
+}  // namespace trailpatch
