@@ -226,8 +226,9 @@ patches as `trailpatch auto` on that frame. Releases the GIL (threads run frames
 to process (default all); thresholds: a `trailpatch thresholds` file (--thresholds).)doc");
 
   m.def("read_auto", &ReadPatchTable, py::arg("path"), R"doc(
-The patches of a `trailpatch auto` (every frame's, in frame order) or `trailpatch human` output
-as a dict of NumPy columns, parsed in C++ (no json.load): pandas.DataFrame(tp.read_auto(p)).
+The patches of a `trailpatch auto` (every frame's, in frame order; P.json or the P.sqlite
+table, same columns and bit-equal numbers) or `trailpatch human` output as a dict of NumPy
+columns, read in C++ (no json.load): pandas.DataFrame(tp.read_auto(p)).
 Columns: each patch field; arrays split as name_x, name_y[, name_z] (pixel_x, center_z, ...);
 int64 for integer fields, float64 with NaN where a patch lacks the field (failed fits), str
 objects for names. Raises trailpatch.Error for another file or invalid JSON.)doc");

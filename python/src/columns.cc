@@ -15,6 +15,7 @@
 #include <map>
 #include <vector>
 
+#include "trailpatch/table/auto_table.h"
 #include "trailpatch/util/error.h"
 #include "trailpatch/util/json_io.h"
 
@@ -314,6 +315,7 @@ size_t CountPatches(dom::array frames) {
 }  // namespace
 
 py::dict ReadPatchTable(const std::string& path) {
+  if (IsTableFile(path)) return ReadAutoTableColumns(path);
   std::unique_ptr<TableBuilder> table;
   {
     py::gil_scoped_release release;

@@ -17,6 +17,9 @@ namespace trailpatch::python {
 // `trailpatch auto` (every frame's patches, in frame order) or `trailpatch human` output
 // (its patches). Throws Error naming the file for anything else or invalid JSON.
 pybind11::dict ReadPatchTable(const std::string& path);
+// A `trailpatch auto` table (P.sqlite): the same columns, straight from its rows
+// (table_columns.cc).
+pybind11::dict ReadAutoTableColumns(const std::string& path);
 // The "patches" array of one JSON document in memory (`source` names it in errors).
 pybind11::dict PatchTableFromJsonText(const std::string& text, const std::string& source);
 

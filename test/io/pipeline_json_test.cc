@@ -31,6 +31,7 @@ AutoRun SmallRun() {
   run.timings.median_ms = processed.timings;
   run.timings.median_frames = 1;
   run.timings.median_over = kMedianAllWarmup;
+  run.timings.frames = {{processed.frame, processed.timings}};  // Processed frames only.
   return run;
 }
 

@@ -245,6 +245,33 @@ TEST_F(Experiment, HumanThresholdsAndReportCommandsAgreeWithTheExperiment) {
   EXPECT_NE(log.find("| DoN (deg) |"), std::string::npos) << log;
 }
 
+// "auto_format": "sqlite" writes the auto outputs as tables (P.sqlite): the experiment's
+// results (Table I, thresholds, the scene) are the JSON run's, byte for byte.
+TEST_F(Experiment, TableOutputsGiveTheSameResults) {
+  const std::string dir = test::ScratchDir("experiment_ci_sqlite");
+  const std::string rec = *out_ + "/data/ci";
+  const Json config = {{"recordings", {{{"name", "ci"}, {"recording", rec},
+                                        {"annotations", rec + "/annotations/footsteps.json"}}}},
+                       {"seed", 1}, {"threads", 2}, {"scene", "on"}, {"auto_format", "sqlite"}};
+  WriteJsonFile(dir + "/config.json", config);
+  std::string log;
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " experiment " + dir + "/config.json --out " + dir + "/out", &log), 0)
+      << log;
+  EXPECT_TRUE(fs::exists(dir + "/out/auto/ci.sqlite"));
+  EXPECT_FALSE(fs::exists(dir + "/out/auto/ci.json"));
+  for (const char* f : {"report/table1.json", "report/table1.md", "report/fig6.png", "report/scene.png"}) {
+    const std::string mine = dir + "/out/" + f, json = *out_ + "/" + f;
+    EXPECT_TRUE(ReadFileToString(mine) == ReadFileToString(json)) << f;
+  }
+  // The thresholds' values (their "source" names this run's files).
+  const Json t = ReadJsonFile(dir + "/out/thresholds.json"), te = ReadJsonFile(*out_ + "/thresholds.json");
+  for (const char* k : {"don_max_deg", "dong_max_deg", "kmin_min", "kmax_max", "statistics"})
+    EXPECT_EQ(t[k], te[k]) << k;
+  const Json r = ReadJsonFile(dir + "/out/report/report.json");
+  EXPECT_EQ(r["inputs"]["auto"][0]["file"], dir + "/out/auto/ci.sqlite");
+  EXPECT_EQ(r["scene"], ReadJsonFile(Report("report.json"))["scene"]);
+}
+
 // Footsteps that cannot be fitted are listed with the reason, not dropped.
 TEST_F(Experiment, HumanListsFootstepsThatCannotBeFitted) {
   const std::string dir = test::ScratchDir("experiment_ci_unfittable");

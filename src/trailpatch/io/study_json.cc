@@ -170,13 +170,14 @@ Patch PatchFromFields(const JsonReader& p) {
 
 }  // namespace
 
-ReportInput ReportInputFromJsonFile(const std::string& path) {
+ReportInput ReportInputFromJsonFile(const std::string& path, const std::string& tool) {
   auto json = std::make_shared<const Json>(ReadJsonFile(path));
   const Json& j = *json;
   ReportInput in;
   in.path = path;
   const JsonReader r(j, path);
-  const bool automatic = r.String("tool", "") == "trailpatch auto";
+  CheckTool(r, tool);
+  const bool automatic = tool == "trailpatch auto";
   if (j.contains("input") && j["input"].is_object()) {
     in.recording = j["input"].value("recording", "");
     in.format = j["input"].value("format", "");

@@ -71,7 +71,8 @@ struct ReportInput {
 // patches; -1 when there is none.
 long long ChooseSceneFrame(const std::vector<SceneFrame>& frames, long long wanted);
 
-// H.json / P.json (by its "tool"); the auto file's DOM is kept for frame_patches.
-ReportInput ReportInputFromJsonFile(const std::string& path);
+// H.json or P.json, which must be the output of `tool` ("trailpatch human" or "trailpatch
+// auto"); the auto file's DOM is kept for frame_patches.
+ReportInput ReportInputFromJsonFile(const std::string& path, const std::string& tool);
 
 }  // namespace trailpatch

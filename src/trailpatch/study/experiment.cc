@@ -153,7 +153,7 @@ std::vector<ReportInput> RunHumans(const Config& config, const std::string& out_
     ho.version = version;
     const std::string path = out_dir + "/human/" + e.name + ".json";
     WriteHumanRun(RunHuman(*rec, ann, e.annotations, ho), path);
-    humans.push_back(ReadReportInput(path));
+    humans.push_back(ReadReportInput(path, "trailpatch human"));
   }
   return humans;
 }

@@ -2,7 +2,7 @@
 
 #include "trailpatch/io/pipeline_json.h"
 #include "trailpatch/table/auto_table.h"
-#include "trailpatch/table/sqlite_db.h"
+#include "trailpatch/util/error.h"
 #include "trailpatch/util/json_io.h"
 
 namespace trailpatch {
@@ -56,8 +56,11 @@ ReportInput FromTable(const std::string& path) {
 
 }  // namespace
 
-ReportInput ReadReportInput(const std::string& path) {
-  return IsSqliteFile(path) ? FromTable(path) : ReportInputFromJsonFile(path);
+ReportInput ReadReportInput(const std::string& path, const std::string& tool) {
+  if (!IsTableFile(path)) return ReportInputFromJsonFile(path, tool);
+  if (tool != "trailpatch auto")
+    ThrowError(path, "expected the output of " + tool + ", got a trailpatch auto table");
+  return FromTable(path);
 }
 
 AutoReportCollector::AutoReportCollector(std::string path, long long scene_frame)

@@ -11,9 +11,10 @@
 
 namespace trailpatch {
 
-// By content: an SQLite file is read as an auto table, anything else as JSON. Errors name the
-// file (and the field).
-ReportInput ReadReportInput(const std::string& path);
+// By content: an SQLite file is read as an auto table, anything else as JSON. `tool` is what
+// it must be the output of ("trailpatch human" or "trailpatch auto"). Errors name the file (and
+// the field).
+ReportInput ReadReportInput(const std::string& path, const std::string& tool);
 
 // The ReportInput of an auto run as it streams. `path` is the file the run writes (recorded
 // by the report, hashed after the run); `scene_frame` is the report's choice (-1: most valid),

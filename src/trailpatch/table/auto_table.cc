@@ -182,6 +182,10 @@ bool IsTablePath(const std::string& path) {
   return EndsWith(path, ".sqlite") || EndsWith(path, ".db");
 }
 
+bool IsTableFile(const std::string& path) {
+  return IsSqliteFile(path) || EndsWith(path, ".sqlite") || EndsWith(path, ".db");
+}
+
 AutoTableWriter::AutoTableWriter(std::string path, std::vector<size_t> frames, bool resume)
     : path_(std::move(path)), frames_(std::move(frames)), resume_(resume) {}
 

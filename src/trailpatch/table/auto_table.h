@@ -28,6 +28,9 @@ inline constexpr const char* kAutoTableFormat = "trailpatch auto table 1";
 
 // A table output: the path ends in .sqlite (or .db). ".h5" is refused with the reason.
 bool IsTablePath(const std::string& path);
+// A file to read as a table: its content is SQLite's, or its name says it is one (so a broken
+// P.sqlite gets the table reader's error, not a JSON parse error).
+bool IsTableFile(const std::string& path);
 
 class AutoTableWriter : public AutoRunSink {
  public:

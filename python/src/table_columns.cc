@@ -1,0 +1,125 @@
+// read_auto on a P.sqlite table: the columns read_auto gives for P.json (columns.h), built
+// straight from the table's rows in C++ (no Python object per value), numbers bit-equal to the
+// JSON's (the table reader recomputes normal, kmin, kmax and the patch DoNG as `auto` does).
+#include <pybind11/numpy.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "columns.h"
+#include "trailpatch/patch/patch.h"
+#include "trailpatch/patch/status.h"
+#include "trailpatch/table/auto_table.h"
+
+namespace py = pybind11;
+
+namespace trailpatch::python {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The columns in P.json's key order (sorted, arrays split), filled row by row.
+struct Columns {
+  std::vector<double> center[3], coverage, d[2], don, dong, k[2], kmax, kmin, normal[3],
+      patch_dong, pixel[2], r[3], residual;
+  std::vector<int64_t> frame, iterations, points;
+  std::vector<const char*> boundary, fit_status, status, surface;  // nullptr: missing.
+
+  void Add(const AutoPatch& a) {
+    const PatchFit& f = a.fit;
+    const bool has = FitHasPatch(f.status);
+    const Patch& p = f.patch;
+    const Eigen::Vector3d n = has ? p.Normal() : Eigen::Vector3d::Constant(kNaN);
+    for (int i = 0; i < 3; ++i) {
+      center[i].push_back(has ? p.c[i] : kNaN);
+      normal[i].push_back(n[i]);
+      r[i].push_back(has ? p.r[i] : kNaN);
+    }
+    for (int i = 0; i < 2; ++i) {
+      d[i].push_back(has ? p.d[i] : kNaN);
+      k[i].push_back(has ? p.k[i] : kNaN);
+    }
+    pixel[0].push_back(a.pixel.x());
+    pixel[1].push_back(a.pixel.y());
+    coverage.push_back(has ? f.coverage : kNaN);
+    don.push_back(a.seed_don_deg);
+    dong.push_back(a.seed_dong_deg);
+    kmax.push_back(has ? p.kmax() : kNaN);
+    kmin.push_back(has ? p.kmin() : kNaN);
+    patch_dong.push_back(has ? a.patch_dong_deg : kNaN);
+    residual.push_back(has ? f.residual_rms_m : kNaN);
+    frame.push_back(static_cast<int64_t>(a.frame));
+    iterations.push_back(f.iterations);
+    points.push_back(a.neighbourhood_points);
+    boundary.push_back(has ? BoundaryTypeName(p.boundary) : nullptr);
+    surface.push_back(has ? SurfaceTypeName(p.surface) : nullptr);
+    fit_status.push_back(FitStatusName(f.status));
+    status.push_back(VerdictName(f.status));
+  }
+};
+
+template <typename T>
+py::array Adopt(std::vector<T>&& v) {
+  auto* owned = new std::vector<T>(std::move(v));
+  py::capsule free(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(py::ssize_t(owned->size()), owned->data(), free);
+}
+
+// An object array of str (one Python object per distinct name), None where missing.
+py::array Strings(const std::vector<const char*>& v) {
+  py::array a(py::dtype("O"), std::vector<py::ssize_t>{py::ssize_t(v.size())});
+  PyObject** cells = reinterpret_cast<PyObject**>(a.mutable_data());
+  std::vector<std::pair<const char*, py::str>> distinct;
+  for (size_t i = 0; i < v.size(); ++i) {
+    PyObject* o = Py_None;
+    if (v[i]) {
+      size_t j = 0;
+      while (j < distinct.size() && distinct[j].first != v[i]) ++j;
+      if (j == distinct.size()) distinct.emplace_back(v[i], py::str(v[i]));
+      o = distinct[j].second.ptr();
+    }
+    Py_INCREF(o);
+    Py_XDECREF(cells[i]);
+    cells[i] = o;
+  }
+  return a;
+}
+
+}  // namespace
+
+py::dict ReadAutoTableColumns(const std::string& path) {
+  Columns c;
+  {
+    py::gil_scoped_release release;
+    ReadAutoTable(path, [&](const FrameResult& r) {
+      for (const AutoPatch& a : r.patches) c.Add(a);
+    });
+  }
+  py::dict out;
+  const char* xyz[] = {"_x", "_y", "_z"};
+  out["boundary"] = Strings(c.boundary);
+  for (int i = 0; i < 3; ++i) out[py::str(std::string("center") + xyz[i])] = Adopt(std::move(c.center[i]));
+  out["coverage"] = Adopt(std::move(c.coverage));
+  for (int i = 0; i < 2; ++i) out[py::str(std::string("d") + xyz[i])] = Adopt(std::move(c.d[i]));
+  out["don_deg"] = Adopt(std::move(c.don));
+  out["dong_deg"] = Adopt(std::move(c.dong));
+  out["fit_status"] = Strings(c.fit_status);
+  out["frame"] = Adopt(std::move(c.frame));
+  out["iterations"] = Adopt(std::move(c.iterations));
+  for (int i = 0; i < 2; ++i) out[py::str(std::string("k") + xyz[i])] = Adopt(std::move(c.k[i]));
+  out["kmax"] = Adopt(std::move(c.kmax));
+  out["kmin"] = Adopt(std::move(c.kmin));
+  out["neighbourhood_points"] = Adopt(std::move(c.points));
+  for (int i = 0; i < 3; ++i) out[py::str(std::string("normal") + xyz[i])] = Adopt(std::move(c.normal[i]));
+  out["patch_dong_deg"] = Adopt(std::move(c.patch_dong));
+  for (int i = 0; i < 2; ++i) out[py::str(std::string("pixel") + xyz[i])] = Adopt(std::move(c.pixel[i]));
+  for (int i = 0; i < 3; ++i) out[py::str(std::string("r") + xyz[i])] = Adopt(std::move(c.r[i]));
+  out["residual_rms_m"] = Adopt(std::move(c.residual));
+  out["status"] = Strings(c.status);
+  out["surface"] = Strings(c.surface);
+  return out;
+}
+
+}  // namespace trailpatch::python
