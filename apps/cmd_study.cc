@@ -79,8 +79,8 @@ int RunReport(int argc, char** argv) {
   args.AddOption("scene-frame", "frame of the 3D picture (-1: the one with most valid patches)", "-1");
   if (!args.Parse(argc, argv)) return 0;
   std::vector<ReportInput> h, a;
-  for (const std::string& p : Split(args.Get("human"), ',')) h.push_back(ReadReportInput(p));
-  for (const std::string& p : Split(args.Get("auto"), ',')) a.push_back(ReadReportInput(p));
+  for (const std::string& p : Split(args.Get("human"), ',')) h.push_back(ReadReportInput(p, "trailpatch human"));
+  for (const std::string& p : Split(args.Get("auto"), ',')) a.push_back(ReadReportInput(p, "trailpatch auto"));
   ReportOptions o;
   o.seed = static_cast<uint64_t>(args.GetInt("seed"));
   if (!ParseSceneMode(args.Get("scene"), &o.scene))

@@ -11,10 +11,11 @@ find_package(simdjson REQUIRED)
 
 set(TRAILPATCH_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/trailpatch)
 pybind11_add_module(trailpatch_python
-  src/module.cc src/py_json.cc src/columns.cc src/bind_recording.cc src/bind_fit.cc
-  src/bind_pipeline.cc)
+  src/module.cc src/py_json.cc src/columns.cc src/table_columns.cc src/bind_recording.cc
+  src/bind_fit.cc src/bind_pipeline.cc)
 target_link_libraries(trailpatch_python PRIVATE trailpatch_sensor trailpatch_patch
-                                                trailpatch_pipeline trailpatch_io simdjson::simdjson)
+                                                trailpatch_pipeline trailpatch_io trailpatch_table
+                                                simdjson::simdjson)
 target_compile_definitions(trailpatch_python PRIVATE TRAILPATCH_VERSION="${PROJECT_VERSION}")
 set_target_properties(trailpatch_python PROPERTIES OUTPUT_NAME _trailpatch
                       LIBRARY_OUTPUT_DIRECTORY ${TRAILPATCH_PYTHON_DIR})
