@@ -3,7 +3,9 @@
 // JSON's (the table reader recomputes normal, kmin, kmax and the patch DoNG as `auto` does).
 #include <pybind11/numpy.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -12,6 +14,7 @@
 #include "trailpatch/patch/patch.h"
 #include "trailpatch/patch/status.h"
 #include "trailpatch/table/auto_table.h"
+#include "trailpatch/util/parallel.h"
 
 namespace py = pybind11;
 
@@ -20,43 +23,53 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The columns in P.json's key order (sorted, arrays split), filled row by row.
+// The columns in P.json's key order (sorted, arrays split), sized once and filled by row index
+// (threads fill disjoint row ranges).
 struct Columns {
   std::vector<double> center[3], coverage, d[2], don, dong, k[2], kmax, kmin, normal[3],
       patch_dong, pixel[2], r[3], residual;
   std::vector<int64_t> frame, iterations, points;
   std::vector<const char*> boundary, fit_status, status, surface;  // nullptr: missing.
 
-  void Add(const AutoPatch& a) {
+  void Resize(size_t n) {
+    for (auto* v : {&center[0], &center[1], &center[2], &coverage, &d[0], &d[1], &don, &dong, &k[0],
+                    &k[1], &kmax, &kmin, &normal[0], &normal[1], &normal[2], &patch_dong, &pixel[0],
+                    &pixel[1], &r[0], &r[1], &r[2], &residual})
+      v->resize(n);
+    for (auto* v : {&frame, &iterations, &points}) v->resize(n);
+    for (auto* v : {&boundary, &fit_status, &status, &surface}) v->resize(n);
+  }
+
+  void Set(size_t row, const AutoPatch& a) {
     const PatchFit& f = a.fit;
     const bool has = FitHasPatch(f.status);
     const Patch& p = f.patch;
     const Eigen::Vector3d n = has ? p.Normal() : Eigen::Vector3d::Constant(kNaN);
     for (int i = 0; i < 3; ++i) {
-      center[i].push_back(has ? p.c[i] : kNaN);
-      normal[i].push_back(n[i]);
-      r[i].push_back(has ? p.r[i] : kNaN);
+      center[i][row] = has ? p.c[i] : kNaN;
+      normal[i][row] = n[i];
+      r[i][row] = has ? p.r[i] : kNaN;
     }
     for (int i = 0; i < 2; ++i) {
-      d[i].push_back(has ? p.d[i] : kNaN);
-      k[i].push_back(has ? p.k[i] : kNaN);
+      d[i][row] = has ? p.d[i] : kNaN;
+      k[i][row] = has ? p.k[i] : kNaN;
     }
-    pixel[0].push_back(a.pixel.x());
-    pixel[1].push_back(a.pixel.y());
-    coverage.push_back(has ? f.coverage : kNaN);
-    don.push_back(a.seed_don_deg);
-    dong.push_back(a.seed_dong_deg);
-    kmax.push_back(has ? p.kmax() : kNaN);
-    kmin.push_back(has ? p.kmin() : kNaN);
-    patch_dong.push_back(has ? a.patch_dong_deg : kNaN);
-    residual.push_back(has ? f.residual_rms_m : kNaN);
-    frame.push_back(static_cast<int64_t>(a.frame));
-    iterations.push_back(f.iterations);
-    points.push_back(a.neighbourhood_points);
-    boundary.push_back(has ? BoundaryTypeName(p.boundary) : nullptr);
-    surface.push_back(has ? SurfaceTypeName(p.surface) : nullptr);
-    fit_status.push_back(FitStatusName(f.status));
-    status.push_back(VerdictName(f.status));
+    pixel[0][row] = a.pixel.x();
+    pixel[1][row] = a.pixel.y();
+    coverage[row] = has ? f.coverage : kNaN;
+    don[row] = a.seed_don_deg;
+    dong[row] = a.seed_dong_deg;
+    kmax[row] = has ? p.kmax() : kNaN;
+    kmin[row] = has ? p.kmin() : kNaN;
+    patch_dong[row] = has ? a.patch_dong_deg : kNaN;
+    residual[row] = has ? f.residual_rms_m : kNaN;
+    frame[row] = static_cast<int64_t>(a.frame);
+    iterations[row] = f.iterations;
+    points[row] = a.neighbourhood_points;
+    boundary[row] = has ? BoundaryTypeName(p.boundary) : nullptr;
+    surface[row] = has ? SurfaceTypeName(p.surface) : nullptr;
+    fit_status[row] = FitStatusName(f.status);
+    status[row] = VerdictName(f.status);
   }
 };
 
@@ -93,8 +106,29 @@ py::dict ReadAutoTableColumns(const std::string& path) {
   Columns c;
   {
     py::gil_scoped_release release;
-    ReadAutoTable(path, [&](const FrameResult& r) {
-      for (const AutoPatch& a : r.patches) c.Add(a);
+    // The frames split into pieces of about equal patch counts, one connection and thread each:
+    // a million patches are 2x faster on two cores (the row decoding and the page faults of the
+    // fresh columns both divide).
+    const auto counts = ReadAutoTablePatchCounts(path);
+    size_t total = 0;
+    for (const auto& [f, n] : counts) total += n;
+    c.Resize(total);
+    const int pieces = std::min<int>(ResolveThreads(0), 4);
+    std::vector<AutoTableFrames> ranges;
+    std::vector<size_t> offsets;
+    size_t row = 0, next = 0;
+    for (int k = 0; k < pieces && next < counts.size(); ++k) {
+      const size_t goal = total * static_cast<size_t>(k + 1) / static_cast<size_t>(pieces);
+      const size_t first = next;
+      offsets.push_back(row);
+      while (next < counts.size() && (row < goal || k == pieces - 1)) row += counts[next++].second;
+      ranges.push_back({counts[first].first, next < counts.size() ? counts[next].first : SIZE_MAX});
+    }
+    ParallelFor(ranges.size(), pieces, [&](size_t k) {
+      size_t at = offsets[k];
+      ReadAutoTable(path, [&](const FrameResult& r) {
+        for (const AutoPatch& a : r.patches) c.Set(at++, a);
+      }, /*warn=*/k == 0, ranges[k]);
     });
   }
   py::dict out;

@@ -84,17 +84,28 @@ CREATE TABLE patches(pixel INTEGER NOT NULL, codes INTEGER NOT NULL,
 // patch_view: P.json's patch keys from the packed columns. kmin, kmax, coverage and the pixel
 // are exact; normal (Exp(r) by Rodrigues' formula) and patch_dong_deg are SQLite's arithmetic
 // (within ~1e-15 of P.json's; the C++ and Python readers recompute them exactly).
+// CASE expr WHEN code THEN 'name' ... END: names without a join per row.
+template <typename Enum>
+std::string NameCase(const std::string& expr, int count, const char* (*name)(Enum)) {
+  std::string sql = "CASE " + expr;
+  for (int c = 0; c < count; ++c)
+    sql += " WHEN " + std::to_string(c) + " THEN '" + name(static_cast<Enum>(c)) + "'";
+  return sql + " END";
+}
+
 std::string ViewSql(int bits) {
   const std::string b = std::to_string(bits);
   return R"sql(
 CREATE VIEW patch_view AS SELECT
   n.id >> )sql" + b + R"sql( AS frame, n.id & ((1 << )sql" + b + R"sql() - 1) AS seed_index,
   (n.pixel & 65535) / 2.0 AS pixel_x, (n.pixel >> 16) / 2.0 AS pixel_y,
-  v.name AS status, s.name AS fit_status, n.don_deg, n.dong_deg, n.neighbourhood_points,
+  )sql" + NameCase("n.codes & 15", kFitStatuses, VerdictName) + R"sql( AS status,
+  )sql" + NameCase("n.codes & 15", kFitStatuses, FitStatusName) + R"sql( AS fit_status,
+  n.don_deg, n.dong_deg, n.neighbourhood_points,
   n.iterations, min(n.kx, n.ky) AS kmin, max(n.kx, n.ky) AS kmax, n.kx, n.ky, n.rx, n.ry, n.rz,
   n.center_x, n.center_y, n.center_z, n.dx, n.dy,
-  CASE WHEN n.kx IS NULL THEN NULL ELSE su.name END AS surface,
-  CASE WHEN n.kx IS NULL THEN NULL ELSE bo.name END AS boundary,
+  CASE WHEN n.kx IS NULL THEN NULL ELSE )sql" + NameCase("(n.codes >> 4) & 7", kSurfaces, SurfaceTypeName) + R"sql( END AS surface,
+  CASE WHEN n.kx IS NULL THEN NULL ELSE )sql" + NameCase("(n.codes >> 7) & 3", kBoundaries, BoundaryTypeName) + R"sql( END AS boundary,
   n.residual_rms_m,
   CASE WHEN n.kx IS NULL THEN NULL
        WHEN n.coverage_cells > 0 THEN CAST(n.coverage_good AS REAL) / n.coverage_cells
@@ -108,11 +119,7 @@ FROM (SELECT q.*,
         CASE WHEN q.t = 0 THEN 0.0 ELSE -sin(q.t) * q.rx / q.t + (1 - cos(q.t)) * q.rz * q.ry / (q.t * q.t) END AS ny,
         CASE WHEN q.t = 0 THEN 1.0 ELSE cos(q.t) + (1 - cos(q.t)) * q.rz * q.rz / (q.t * q.t) END AS nz
       FROM (SELECT rowid AS id, *, sqrt(rx * rx + ry * ry + rz * rz) AS t FROM patches) q) n
-JOIN frames f ON f.frame = n.id >> )sql" + b + R"sql(
-JOIN names s ON s.kind = 'fit_status' AND s.code = (n.codes & 15)
-JOIN names v ON v.kind = 'status' AND v.code = (n.codes & 15)
-LEFT JOIN names su ON su.kind = 'surface' AND su.code = ((n.codes >> 4) & 7)
-LEFT JOIN names bo ON bo.kind = 'boundary' AND bo.code = ((n.codes >> 7) & 3);
+JOIN frames f ON f.frame = n.id >> )sql" + b + R"sql(;
 )sql";
 }
 
@@ -344,35 +351,33 @@ AutoRunResume ReadAutoTableResume(const std::string& path, const AutoRun& header
 
 namespace {
 
-AutoPatch ReadPatch(const SqliteStatement& s, const FrameResult& r) {
-  AutoPatch a;
-  a.frame = r.frame;
+// Fills *a, a fresh AutoPatch (the caller's vector keeps its capacity frame after frame: a
+// million-patch table is read without a copy or an allocation per patch).
+void ReadPatch(const SqliteStatement& s, const FrameResult& r, AutoPatch* a) {
+  a->frame = r.frame;
   const int64_t pixel = s.Int(1), codes = s.Int(2);
-  a.pixel = {static_cast<float>((pixel & 65535) / 2.0), static_cast<float>((pixel >> 16) / 2.0)};
-  PatchFit& fit = a.fit;
+  a->pixel = {static_cast<float>((pixel & 65535) / 2.0), static_cast<float>((pixel >> 16) / 2.0)};
+  PatchFit& fit = a->fit;
   fit.status = static_cast<FitStatus>(codes & 15);
-  a.neighbourhood_points = static_cast<int>(s.Int(3));
+  a->neighbourhood_points = static_cast<int>(s.Int(3));
   fit.iterations = static_cast<int>(s.Int(4));
-  a.seed_don_deg = s.Real(5);
-  a.seed_dong_deg = s.Real(6);
-  if (!s.Null(7)) {
-    Patch& q = fit.patch;
-    q.surface = static_cast<SurfaceType>((codes >> 4) & 7);
-    q.boundary = static_cast<BoundaryType>((codes >> 7) & 3);
-    q.k = {s.Real(7), s.Real(8)};
-    q.r = {s.Real(9), s.Real(10), s.Real(11)};
-    q.c = {s.Real(12), s.Real(13), s.Real(14)};
-    q.d = {s.Real(15), s.Real(16)};
-    fit.residual_rms_m = s.Real(17);
-    fit.coverage_good_cells = static_cast<int>(s.Int(18));
-    fit.coverage_cells = static_cast<int>(s.Int(19));
-    fit.coverage = fit.coverage_cells > 0
-                       ? static_cast<double>(fit.coverage_good_cells) / fit.coverage_cells
-                       : 0.0;
-    if (FitHasPatch(fit.status) && r.gravity_in_cam.allFinite())
-      a.patch_dong_deg = AngleDeg(q.Normal(), -r.gravity_in_cam);
-  }
-  return a;
+  a->seed_don_deg = s.Real(5);
+  a->seed_dong_deg = s.Real(6);
+  if (s.Null(7)) return;
+  Patch& q = fit.patch;
+  q.surface = static_cast<SurfaceType>((codes >> 4) & 7);
+  q.boundary = static_cast<BoundaryType>((codes >> 7) & 3);
+  q.k = {s.Real(7), s.Real(8)};
+  q.r = {s.Real(9), s.Real(10), s.Real(11)};
+  q.c = {s.Real(12), s.Real(13), s.Real(14)};
+  q.d = {s.Real(15), s.Real(16)};
+  fit.residual_rms_m = s.Real(17);
+  fit.coverage_good_cells = static_cast<int>(s.Int(18));
+  fit.coverage_cells = static_cast<int>(s.Int(19));
+  fit.coverage =
+      fit.coverage_cells > 0 ? static_cast<double>(fit.coverage_good_cells) / fit.coverage_cells : 0.0;
+  if (FitHasPatch(fit.status) && r.gravity_in_cam.allFinite())
+    a->patch_dong_deg = AngleDeg(q.Normal(), -r.gravity_in_cam);
 }
 
 FrameResult ReadFrame(const SqliteStatement& f) {
@@ -421,12 +426,20 @@ std::optional<FrameResult> ReadAutoTableFrame(const std::string& path, size_t fr
   SqliteStatement p = db->Prepare(std::string(kPatchColumns) + " WHERE rowid >= ?1 AND rowid < ?2 ORDER BY rowid");
   p.Bind(1, static_cast<int64_t>(frame << bits));
   p.Bind(2, static_cast<int64_t>((frame + 1) << bits));
-  while (p.Step()) r.patches.push_back(ReadPatch(p, r));
+  while (p.Step()) ReadPatch(p, r, &r.patches.emplace_back());
   return r;
 }
 
+std::vector<std::pair<size_t, size_t>> ReadAutoTablePatchCounts(const std::string& path) {
+  auto db = OpenForRead(path);
+  std::vector<std::pair<size_t, size_t>> counts;
+  SqliteStatement s = db->Prepare("SELECT frame, coalesce(fitted, 0) FROM frames ORDER BY frame");
+  while (s.Step()) counts.emplace_back(static_cast<size_t>(s.Int(0)), static_cast<size_t>(s.Int(1)));
+  return counts;
+}
+
 AutoTable ReadAutoTable(const std::string& path, const std::function<void(const FrameResult&)>& frame,
-                        bool warn) {
+                        bool warn, const AutoTableFrames& range) {
   auto db = OpenForRead(path);
   AutoTable t;
   AutoRun& run = t.run;
@@ -449,15 +462,22 @@ AutoTable ReadAutoTable(const std::string& path, const std::function<void(const 
     SqliteStatement b = db->Prepare("SELECT frame, error FROM bad_frames ORDER BY frame");
     while (b.Step()) run.bad_frames.push_back({static_cast<size_t>(b.Int(0)), b.Text(1)});
   }
-  SqliteStatement f = db->Prepare("SELECT * FROM frames ORDER BY frame");
-  SqliteStatement p = db->Prepare(std::string(kPatchColumns) + " ORDER BY rowid");
+  SqliteStatement f = db->Prepare("SELECT * FROM frames WHERE frame >= ?1 AND frame < ?2 ORDER BY frame");
+  f.Bind(1, static_cast<int64_t>(range.first));
+  f.Bind(2, static_cast<int64_t>(std::min<size_t>(range.end, size_t{1} << 40)));
+  SqliteStatement p = db->Prepare(std::string(kPatchColumns) + " WHERE rowid >= ?1 AND rowid < ?2 ORDER BY rowid");
+  p.Bind(1, static_cast<int64_t>(std::min<size_t>(range.first, size_t{1} << 40) << bits));
+  p.Bind(2, static_cast<int64_t>(std::min<size_t>(range.end, size_t{1} << 40) << bits));
   bool more_patches = p.Step();
   size_t frames = 0;
+  std::vector<AutoPatch> buffer;
   while (f.Step()) {
     FrameResult r = ReadFrame(f);
+    r.patches.swap(buffer);
+    r.patches.clear();
     while (more_patches && static_cast<size_t>(p.Int(0) >> bits) < r.frame) more_patches = p.Step();
     while (more_patches && static_cast<size_t>(p.Int(0) >> bits) == r.frame) {
-      r.patches.push_back(ReadPatch(p, r));
+      ReadPatch(p, r, &r.patches.emplace_back());
       more_patches = p.Step();
     }
     ++frames;
@@ -468,6 +488,7 @@ AutoTable ReadAutoTable(const std::string& path, const std::function<void(const 
       ++s.frames_without_gravity;
     }
     if (frame) frame(r);
+    buffer.swap(r.patches);
   }
   s.bad_frames = run.bad_frames.size();
   t.frames_done = frames + run.bad_frames.size();

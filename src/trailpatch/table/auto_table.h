@@ -11,10 +11,12 @@
 // names (codes to names), and the view patch_view with one documented column per P.json key.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "trailpatch/pipeline/auto_run.h"
@@ -71,9 +73,17 @@ struct AutoTable {
 // Reads the header and counts, and calls `frame` for each frame in order (none if empty).
 // Warns on stderr (naming the file) when the run did not finish, unless `warn` is false. Throws
 // Error naming the file for a file that is not an auto table.
+// `range` limits the frames read (and counted) to those with first <= frame < end, so that
+// readers can split a table between threads.
+struct AutoTableFrames {
+  size_t first = 0, end = SIZE_MAX;
+};
 AutoTable ReadAutoTable(const std::string& path,
                         const std::function<void(const FrameResult&)>& frame = nullptr,
-                        bool warn = true);
+                        bool warn = true, const AutoTableFrames& range = {});
+
+// Every frame the table holds with its patch count, in frame order (one small query).
+std::vector<std::pair<size_t, size_t>> ReadAutoTablePatchCounts(const std::string& path);
 
 // One frame of a table (with its patches), or nothing when the table does not hold it.
 std::optional<FrameResult> ReadAutoTableFrame(const std::string& path, size_t frame);

@@ -41,6 +41,7 @@ class SqliteStatement {
   std::string file_;
 };
 
+// One thread at a time per connection (opened without SQLite's per-call mutex).
 class SqliteDb {
  public:
   enum class Mode { kReadOnly, kReadWrite, kCreate };
