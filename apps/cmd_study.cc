@@ -52,7 +52,7 @@ int RunThresholds(int argc, char** argv) {
   MeasureSamples man;
   ThresholdsSource sources;
   for (const std::string& p : args.positionals()) {
-    man.Append(HumanSamples(ReadJsonFile(p), p));
+    man.Append(ReadReportInput(p, "trailpatch human").samples);  // A P.sqlite: a one-line error.
     sources.human.push_back({p, FileContentHash(p)});
   }
   const ThresholdsResult t = ComputeThresholds(man, sources);

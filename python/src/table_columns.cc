@@ -2,12 +2,17 @@
 // straight from the table's rows in C++ (no Python object per value), numbers bit-equal to the
 // JSON's (the table reader recomputes normal, kmin, kmax and the patch DoNG as `auto` does).
 #include <pybind11/numpy.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <limits>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "columns.h"
@@ -23,14 +28,49 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// A vector whose resize leaves new elements uninitialised (the columns are written in full:
+// zeroing 240 MB for a million patches was a sixth of the read) and whose large buffers ask for
+// transparent huge pages (faulting in 4 KB pages one by one was another sixth).
+template <typename T>
+struct NoInit : std::allocator<T> {
+  static constexpr size_t kHuge = size_t{1} << 21;
+  T* allocate(size_t n) {
+    const size_t bytes = n * sizeof(T);
+    if (bytes < kHuge) return std::allocator<T>::allocate(n);
+    const size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+    void* p = std::aligned_alloc(kHuge, rounded);
+    if (!p) throw std::bad_alloc();
+    ::madvise(p, rounded, MADV_HUGEPAGE);
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, size_t n) {
+    if (n * sizeof(T) < kHuge) std::allocator<T>::deallocate(p, n);
+    else std::free(p);
+  }
+  template <typename U>
+  struct rebind {
+    using other = NoInit<U>;
+  };
+  NoInit() = default;
+  template <typename U>
+  NoInit(const NoInit<U>&) noexcept {}
+  template <typename U>
+  void construct(U* p) noexcept { ::new (static_cast<void*>(p)) U; }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) { ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...); }
+};
+template <typename T>
+using Column = std::vector<T, NoInit<T>>;
+
 // The columns in P.json's key order (sorted, arrays split), sized once and filled by row index
 // (threads fill disjoint row ranges).
 struct Columns {
-  std::vector<double> center[3], coverage, d[2], don, dong, k[2], kmax, kmin, normal[3],
+  Column<double> center[3], coverage, d[2], don, dong, k[2], kmax, kmin, normal[3],
       patch_dong, pixel[2], r[3], residual;
-  std::vector<int64_t> frame, iterations, points;
-  std::vector<const char*> boundary, fit_status, status, surface;  // nullptr: missing.
+  Column<int64_t> frame, iterations, points;
+  Column<const char*> boundary, fit_status, status, surface;  // nullptr: missing.
 
+  // Sized, not zeroed: every row is written (default-init allocator below).
   void Resize(size_t n) {
     for (auto* v : {&center[0], &center[1], &center[2], &coverage, &d[0], &d[1], &don, &dong, &k[0],
                     &k[1], &kmax, &kmin, &normal[0], &normal[1], &normal[2], &patch_dong, &pixel[0],
@@ -74,14 +114,14 @@ struct Columns {
 };
 
 template <typename T>
-py::array Adopt(std::vector<T>&& v) {
-  auto* owned = new std::vector<T>(std::move(v));
-  py::capsule free(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+py::array Adopt(Column<T>&& v) {
+  auto* owned = new Column<T>(std::move(v));
+  py::capsule free(owned, [](void* p) { delete static_cast<Column<T>*>(p); });
   return py::array_t<T>(py::ssize_t(owned->size()), owned->data(), free);
 }
 
 // An object array of str (one Python object per distinct name), None where missing.
-py::array Strings(const std::vector<const char*>& v) {
+py::array Strings(const Column<const char*>& v) {
   py::array a(py::dtype("O"), std::vector<py::ssize_t>{py::ssize_t(v.size())});
   PyObject** cells = reinterpret_cast<PyObject**>(a.mutable_data());
   std::vector<std::pair<const char*, py::str>> distinct;
@@ -126,9 +166,8 @@ py::dict ReadAutoTableColumns(const std::string& path) {
     }
     ParallelFor(ranges.size(), pieces, [&](size_t k) {
       size_t at = offsets[k];
-      ReadAutoTable(path, [&](const FrameResult& r) {
-        for (const AutoPatch& a : r.patches) c.Set(at++, a);
-      }, /*warn=*/k == 0, ranges[k]);
+      ReadAutoTablePatches(path, [&](const FrameResult&, const AutoPatch& a) { c.Set(at++, a); },
+                           /*warn=*/k == 0, ranges[k]);
     });
   }
   py::dict out;

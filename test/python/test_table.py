@@ -153,6 +153,8 @@ def test_table_errors(tmp_path, recording, auto_output, human_output, table_outp
     con.close()
     assert cli_error("auto", "--recording", recording, "--out", partial, "--resume", "--seed", "7") == \
         f"{partial}: meta.options: --resume: the table was made with another set of options than this run's"
+    assert cli_error("thresholds", table_output, "--out", tmp_path / "T.json") == \
+        f"{table_output}: expected the output of trailpatch human, got a trailpatch auto table"
     bogus = tmp_path / "bogus.sqlite"
     bogus.write_text("not a table")
     assert cli_error("report", "--human", auto_output[0], "--auto", bogus, "--out", tmp_path / "r") \

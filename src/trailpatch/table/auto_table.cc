@@ -438,8 +438,27 @@ std::vector<std::pair<size_t, size_t>> ReadAutoTablePatchCounts(const std::strin
   return counts;
 }
 
+namespace {
+AutoTable ReadTable(const std::string& path, const std::function<void(const FrameResult&)>& frame,
+                    const AutoTablePatchFn& patch, bool warn, const AutoTableFrames& range);
+}  // namespace
+
 AutoTable ReadAutoTable(const std::string& path, const std::function<void(const FrameResult&)>& frame,
                         bool warn, const AutoTableFrames& range) {
+  return ReadTable(path, frame, nullptr, warn, range);
+}
+
+AutoTable ReadAutoTablePatches(const std::string& path, const AutoTablePatchFn& patch, bool warn,
+                               const AutoTableFrames& range) {
+  return ReadTable(path, nullptr, patch, warn, range);
+}
+
+namespace {
+
+// Both readers: frame by frame (each with its patches), or patch by patch through one reused
+// AutoPatch (no allocation or zeroing per patch: the way through a million-patch table).
+AutoTable ReadTable(const std::string& path, const std::function<void(const FrameResult&)>& frame,
+                    const AutoTablePatchFn& patch, bool warn, const AutoTableFrames& range) {
   auto db = OpenForRead(path);
   AutoTable t;
   AutoRun& run = t.run;
@@ -471,13 +490,22 @@ AutoTable ReadAutoTable(const std::string& path, const std::function<void(const 
   bool more_patches = p.Step();
   size_t frames = 0;
   std::vector<AutoPatch> buffer;
+  AutoPatch scratch;
   while (f.Step()) {
     FrameResult r = ReadFrame(f);
     r.patches.swap(buffer);
     r.patches.clear();
     while (more_patches && static_cast<size_t>(p.Int(0) >> bits) < r.frame) more_patches = p.Step();
     while (more_patches && static_cast<size_t>(p.Int(0) >> bits) == r.frame) {
-      ReadPatch(p, r, &r.patches.emplace_back());
+      if (patch) {
+        scratch.fit.patch = Patch();
+        scratch.fit.residual_rms_m = scratch.fit.coverage = scratch.patch_dong_deg = 0;
+        ReadPatch(p, r, &scratch);
+        s.Add(scratch.fit.status);
+        patch(r, scratch);
+      } else {
+        ReadPatch(p, r, &r.patches.emplace_back());
+      }
       more_patches = p.Step();
     }
     ++frames;
@@ -506,4 +534,5 @@ AutoTable ReadAutoTable(const std::string& path, const std::function<void(const 
   return t;
 }
 
+}  // namespace
 }  // namespace trailpatch

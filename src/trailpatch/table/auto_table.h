@@ -82,6 +82,12 @@ AutoTable ReadAutoTable(const std::string& path,
                         const std::function<void(const FrameResult&)>& frame = nullptr,
                         bool warn = true, const AutoTableFrames& range = {});
 
+// Patch by patch, each with its frame (whose `patches` is empty) beside it: no vector per
+// frame, the fastest way through a large table. Same warning and counts as ReadAutoTable.
+using AutoTablePatchFn = std::function<void(const FrameResult& frame, const AutoPatch& patch)>;
+AutoTable ReadAutoTablePatches(const std::string& path, const AutoTablePatchFn& patch,
+                               bool warn = true, const AutoTableFrames& range = {});
+
 // Every frame the table holds with its patch count, in frame order (one small query).
 std::vector<std::pair<size_t, size_t>> ReadAutoTablePatchCounts(const std::string& path);
 
