@@ -94,27 +94,4 @@ int RunReport(int argc, char** argv) {
   return 0;
 }
 
-int RunExperimentCommand(int argc, char** argv) {
-  ArgParser args("experiment", "CONFIG.json --out DIR [--threads N]");
-  args.SetPositionals(1, 1, "CONFIG.json: recordings + annotations (see README)");
-  args.AddRequired("out", "output directory");
-  args.AddOption("threads", "threads (-1: the config's, 0: all cores)", "-1");
-  args.AddOption("profile", "accurate or paper: the patch model (default: the config's "
-                 "pipeline.profile, else accurate)");
-  if (!args.Parse(argc, argv)) return 0;
-  ExperimentOptions o;
-  o.profile = args.Has("profile") ? args.Get("profile") : "";
-  o.threads = static_cast<int>(args.GetInt("threads"));
-  o.version = TRAILPATCH_VERSION;
-  const ExperimentResult s = RunExperiment(args.positionals()[0], args.Get("out"), o);
-  std::printf("%s", ReadFileToString(args.Get("out") + "/report/table1.md").c_str());
-  const ExperimentResult::WallTimes& w = s.wall_s;
-  std::printf("experiment: %zu human patches, %zu frames, %zu auto patches in %.2f s "
-              "(human %.2f, auto %.2f, report %.2f; data %.2f)\n",
-              s.human_patches, s.auto_frames, s.auto_valid_patches, w.total, w.human, w.automatic,
-              w.report, w.data);
-  std::printf("experiment: report at %s\n", s.report.c_str());
-  return 0;
-}
-
 }  // namespace trailpatch

@@ -136,6 +136,44 @@ AutoRun StreamAuto(const Recording& rec, const AutoRunOptions& o, AutoRunSink* s
   return out;
 }
 
+AutoRunReplay::AutoRunReplay(AutoRun header, size_t frames_requested, AutoRunSink* sink)
+    : run_(std::move(header)), sink_(sink) {
+  run_.summary = AutoRunSummary();
+  run_.summary.frames_requested = frames_requested;
+  run_.bad_frames.clear();
+  run_.frames.clear();
+  sink_->Begin(run_);
+}
+
+void AutoRunReplay::Frame(const FrameResult& r, const StageTimings* timings) {
+  if (r.processed) {
+    Count(r, &run_.summary);
+    if (timings) {
+      timings_.push_back(*timings);
+      run_.timings.frames.emplace_back(r.frame, *timings);
+    }
+  } else {
+    ++run_.summary.frames_without_gravity;
+  }
+  sink_->Frame(r);
+}
+
+void AutoRunReplay::Bad(const BadFrame& b) {
+  run_.bad_frames.push_back(b);
+  sink_->Bad(b);
+}
+
+AutoRun AutoRunReplay::End(int threads, double wall_s) {
+  run_.summary.bad_frames = run_.bad_frames.size();
+  StageSamples samples;
+  for (const StageTimings& t : timings_) samples.Add(t);
+  auto per_frame = std::move(run_.timings.frames);
+  run_.timings = Timings(samples, threads, wall_s, run_.summary.valid);
+  run_.timings.frames = std::move(per_frame);
+  sink_->End(run_);
+  return run_;
+}
+
 namespace {
 
 // Keeps every frame: RunAuto's in-memory result.

@@ -115,6 +115,22 @@ struct AutoRunResume {
   std::vector<BadFrame> bad_frames;
 };
 
+// One run re-made from frames recorded elsewhere (the pieces of a sharded run, fed in frame
+// order): the same sink calls and summary StreamAuto would have made, so the output is the same
+// bytes. Frame timings, when given, go to the timings as they were measured.
+class AutoRunReplay {
+ public:
+  AutoRunReplay(AutoRun header, size_t frames_requested, AutoRunSink* sink);  // Calls Begin.
+  void Frame(const FrameResult& frame, const StageTimings* timings = nullptr);
+  void Bad(const BadFrame& bad);
+  AutoRun End(int threads, double wall_s);  // Calls End; the run as the sink saw it.
+
+ private:
+  AutoRun run_;
+  AutoRunSink* sink_;
+  std::vector<StageTimings> timings_;
+};
+
 // The header of a run (version, input, resolved options, thresholds) without running it: what
 // Begin receives and what a resumed table must match.
 AutoRun AutoRunHeader(const Recording& recording, const AutoRunOptions& options);

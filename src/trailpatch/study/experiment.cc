@@ -1,4 +1,5 @@
 #include "trailpatch/study/experiment.h"
+#include "trailpatch/study/experiment_internal.h"
 
 #include <algorithm>
 #include <chrono>
@@ -22,16 +23,13 @@
 #include "trailpatch/measures/table1.h"
 #include "trailpatch/synth/trail_generator.h"
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/file_lock.h"
 #include "trailpatch/util/hash.h"
 
 namespace trailpatch {
-namespace {
+namespace experiment_internal {
 
 namespace fs = std::filesystem;
-
-struct Entry {
-  std::string name, recording, annotations;
-};
 
 double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -53,6 +51,9 @@ std::string SynthEntry(const JsonReader& s, const std::string& dir, int threads,
   o.threads = threads;
   std::string why;
   if (!o.Check(&why)) s.Fail(why);
+  // Shards may start together on a shared folder: one generates, the others wait and reuse.
+  MakeDirectories(fs::path(dir).parent_path().string());
+  const DirectoryLock lock(dir + ".lock");
   const std::string meta = dir + "/recording.json";
   if (fs::exists(meta) && fs::exists(dir + "/annotations/footsteps.json")) {
     try {
@@ -68,16 +69,6 @@ std::string SynthEntry(const JsonReader& s, const std::string& dir, int threads,
   GenerateSyntheticTrail(dir, o);
   return dir;
 }
-
-// The config resolved: what every stage of the experiment runs with.
-struct Config {
-  std::string dir;  // The config file's folder (its paths are relative to it).
-  PipelineOptions pipeline;
-  int threads = 0;
-  ReportOptions report;
-  std::string auto_format = "json";  // The auto outputs: "json" (P.json) or "sqlite" (P.sqlite).
-  std::vector<Entry> entries;
-};
 
 // The config's top-level options (everything but the recordings).
 void ReadOptions(const JsonReader& c, const ExperimentOptions& eo, Config* config) {
@@ -105,6 +96,11 @@ void ReadOptions(const JsonReader& c, const ExperimentOptions& eo, Config* confi
   std::string no_display;
   if (ro.scene == SceneMode::kOn && !SceneRenderingAvailable(&no_display)) throw Error(no_display);
   config->report = ro;
+  if (c.Has("piece_frames")) {
+    const long long f = c["piece_frames"].Integer();
+    if (f < 1) c["piece_frames"].Fail("expected at least 1 frame, got " + std::to_string(f));
+    config->piece_frames = static_cast<size_t>(f);
+  }
   if (c.Has("auto_format")) {
     config->auto_format = c["auto_format"].String();
     if (config->auto_format != "json" && config->auto_format != "sqlite")
@@ -210,48 +206,69 @@ void WriteSummary(const std::string& config_path, const Config& config, const Ex
   WriteJsonFile(out_dir + "/experiment.json", summary);
 }
 
-}  // namespace
-
-ExperimentResult RunExperiment(const std::string& config_path, const std::string& out_dir,
-                               const ExperimentOptions& eo) {
-  const auto t_start = std::chrono::steady_clock::now();
+Config ReadConfig(const std::string& config_path, const std::string& out_dir,
+                  const ExperimentOptions& eo) {
   const Json cj = ReadJsonFile(config_path);
   const JsonReader c(cj, config_path);
   c.RejectUnknownKeys({"name", "recordings", "pipeline", "thresholds", "seed", "threads", "scene",
-                       "auto_format"});
+                       "auto_format", "piece_frames"});
   Config config;
+  config.path = config_path;
   config.dir = fs::absolute(config_path).parent_path().string();
   ReadOptions(c, eo, &config);
-
+  if (c.Has("thresholds")) config.thresholds_file = Resolve(config.dir, c["thresholds"].String());
   MakeDirectories(out_dir + "/human");
   MakeDirectories(out_dir + "/auto");
   config.entries = ReadEntries(c, config.dir, out_dir, config.threads, eo.progress);
-  ExperimentResult result;
-  result.wall_s.data = Since(t_start);
+  return config;
+}
 
-  // Human patches at every footstep.
-  const auto t_human = std::chrono::steady_clock::now();
-  const std::vector<ReportInput> humans = RunHumans(config, out_dir, eo.version);
+ThresholdsFile DeriveThresholds(const Config& config, const std::vector<ReportInput>& humans,
+                                const std::string& out_dir, ExperimentResult* result) {
   MeasureSamples man;
   ThresholdsSource sources;
   for (const ReportInput& h : humans) {
     man.Append(h.samples);
     sources.human.push_back({h.path, FileContentHash(h.path)});
   }
-  sources.config = config_path;
-  result.human_patches = man[Measure::kKmin].size();
-  result.wall_s.human = Since(t_human);
-
-  // Thresholds: derived from the human patches, or the config's proposal (issue 7).
+  sources.config = config.path;
+  result->human_patches = man[Measure::kKmin].size();
+  // Derived from the human patches, or the config's proposal (issue 7).
   WriteJsonFile(out_dir + "/thresholds.json", ThresholdsToJson(ComputeThresholds(man, sources)));
-  ThresholdsFile thresholds = ThresholdsFile::Read(out_dir + "/thresholds.json");
-  std::string thresholds_from = out_dir + "/thresholds.json";
-  if (c.Has("thresholds")) {
-    thresholds_from = Resolve(config.dir, c["thresholds"].String());
-    thresholds = ThresholdsFile::Read(thresholds_from);
-  }
-  result.thresholds_used = thresholds;
-  result.thresholds_from = thresholds_from;
+  return UsedThresholds(config, out_dir, result);
+}
+
+ThresholdsFile UsedThresholds(const Config& config, const std::string& out_dir,
+                              ExperimentResult* result) {
+  result->thresholds_from = config.thresholds_file.empty() ? out_dir + "/thresholds.json"
+                                                           : config.thresholds_file;
+  result->thresholds_used = ThresholdsFile::Read(result->thresholds_from);
+  return result->thresholds_used;
+}
+
+void FinishExperiment(const Config& config, const std::vector<ReportInput>& humans,
+                      const std::vector<ReportInput>& autos, const std::string& out_dir,
+                      const std::string& version, ExperimentResult* result) {
+  result->report_result = WriteReport(humans, autos, out_dir + "/report", config.report);
+  result->report = out_dir + "/report/index.html";
+  WriteSummary(config.path, config, *result, out_dir, version);
+}
+
+}  // namespace experiment_internal
+
+ExperimentResult RunExperiment(const std::string& config_path, const std::string& out_dir,
+                               const ExperimentOptions& eo) {
+  using namespace experiment_internal;
+  const auto t_start = std::chrono::steady_clock::now();
+  const Config config = ReadConfig(config_path, out_dir, eo);
+  ExperimentResult result;
+  result.wall_s.data = Since(t_start);
+
+  // Human patches at every footstep.
+  const auto t_human = std::chrono::steady_clock::now();
+  const std::vector<ReportInput> humans = RunHumans(config, out_dir, eo.version);
+  const ThresholdsFile thresholds = DeriveThresholds(config, humans, out_dir, &result);
+  result.wall_s.human = Since(t_human);
 
   // Auto on the same frames.
   const auto t_auto = std::chrono::steady_clock::now();
@@ -259,10 +276,8 @@ ExperimentResult RunExperiment(const std::string& config_path, const std::string
   result.wall_s.automatic = Since(t_auto);
 
   const auto t_report = std::chrono::steady_clock::now();
-  result.report_result = WriteReport(humans, autos, out_dir + "/report", config.report);
+  FinishExperiment(config, humans, autos, out_dir, eo.version, &result);
   result.wall_s.report = Since(t_report);
-  result.report = out_dir + "/report/index.html";
-  WriteSummary(config_path, config, result, out_dir, eo.version);
   result.wall_s.total = Since(t_start);
   return result;
 }
