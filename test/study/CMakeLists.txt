@@ -32,3 +32,9 @@ trailpatch_add_test(study_cli_accuracy_test
   SRCS cli_accuracy_test.cc
   DEPS trailpatch_util)
 add_dependencies(study_cli_accuracy_test trailpatch)
+
+# The experiment in stages and shards (study/shards.h): joined outputs byte-identical to one
+# machine's for N = 1, 2, 7; requeued shards redo only what was lost; the one-line errors.
+trailpatch_add_test(study_shards_test
+  SRCS shards_test.cc
+  DEPS trailpatch_study trailpatch_io)

@@ -89,12 +89,24 @@ std::string InputsHash(const Config& c, ExperimentStage stage, const Piece& p,
     h.Update(s);
     h.Update("\n", 1);
   };
+  // The files' hashes once per process (a stage hashes every piece; a recording's hash reads its
+  // frame and IMU lists).
+  // Keyed by path, size and modification time, so an edited file is hashed again.
+  static std::map<std::string, std::string> cache;
+  auto once = [&](const std::string& path, const std::function<std::string()>& hash) {
+    std::error_code ec;
+    const std::string key = path + "|" + std::to_string(fs::file_size(path, ec)) + "|" +
+                            std::to_string(fs::last_write_time(path, ec).time_since_epoch().count());
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, hash()).first;
+    return it->second;
+  };
   add(StageName(stage));
   add(version);
-  add(FileContentHash(c.path));
+  add(once(c.path, [&] { return FileContentHash(c.path); }));
   add(e.recording);
-  add(RecordingContentHash(*OpenRecording(e.recording)));
-  add(FileContentHash(e.annotations));
+  add(once(e.recording, [&] { return RecordingContentHash(*OpenRecording(e.recording)); }));
+  add(once(e.annotations, [&] { return FileContentHash(e.annotations); }));
   add(DumpJson(c.pipeline.ToJson()));
   if (thresholds) add(DumpJson(thresholds->ToJson()));
   for (long long f : p.frames) add(std::to_string(f));
