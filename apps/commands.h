@@ -12,6 +12,7 @@ int RunHumanCommand(int argc, char** argv);
 int RunThresholds(int argc, char** argv);
 int RunReport(int argc, char** argv);
 int RunExperimentCommand(int argc, char** argv);
+int RunSweepCommand(int argc, char** argv);
 int RunCheck(int argc, char** argv);
 int RunAccuracyCommand(int argc, char** argv);
 // Footstep annotation (issue 5): apps/cmd_annotate.cc, apps/cmd_import.cc.

@@ -31,6 +31,7 @@ const Command kCommands[] = {
     {"thresholds", trailpatch::RunThresholds, "statistics of human patches and the 3-sigma thresholds"},
     {"report", trailpatch::RunReport, "Table I, Fig. 6, tests and index.html: human vs auto"},
     {"experiment", trailpatch::RunExperimentCommand, "recordings + annotations -> human, thresholds, auto, report"},
+    {"sweep", trailpatch::RunSweepCommand, "the experiment over a grid of thresholds: one summary table"},
     {"accuracy", trailpatch::RunAccuracyCommand, "auto / human patches against the analytic truth of a synth recording"},
     {"check", trailpatch::RunCheck, "Table-I statistics against a committed baseline (CI); --bless rewrites it"},
 };

@@ -1,9 +1,11 @@
 #include "trailpatch/study/shards.h"
+#include "trailpatch/study/sweep.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "test_util.h"
 #include "trailpatch/util/atomic_file.h"
@@ -158,6 +160,38 @@ TEST_F(Shards, BadInputIsAOneLineError) {
     RunExperimentStage(changed, out(), Quiet(), ExperimentStage::kThresholds, {});
   });
   EXPECT_NE(stale.find("made from other inputs"), std::string::npos) << stale;
+}
+
+// Each grid point is the experiment with that point's thresholds (the human stage shared): its
+// Table I equals a one-machine run of the point's config, byte for byte.
+TEST_F(Shards, SweepPointsAreTheExperimentWithTheirThresholds) {
+  const std::vector<SweepAxis> grid = ParseSweepGrid("dong_max_deg=25:35:10,kmax_max=19.7");
+  ASSERT_EQ(grid.size(), 2u);
+  EXPECT_EQ(grid[0].values, (std::vector<double>{25, 35}));
+  const std::string sweep = *dir_ + "/sweep";
+  const SweepResult r = RunSweep(*config_, grid, sweep, Quiet());
+  ASSERT_EQ(r.points.size(), 2u);
+  const Json summary = ReadJsonFile(sweep + "/sweep.json");
+  ASSERT_EQ(summary["points"].size(), 2u);
+  EXPECT_EQ(summary["points"][1]["thresholds"]["dong_max_deg"], 35.0);
+  EXPECT_TRUE(summary["points"][0]["distance_to_man"]["kmin"].contains("wasserstein"));
+  EXPECT_NE(r.table_md.find("| p001 | 35.00 | 19.70 |"), std::string::npos) << r.table_md;
+  const std::string alone = *dir_ + "/sweep_p001_alone";
+  RunExperiment(sweep + "/points/p001/config.json", alone, Quiet());
+  EXPECT_TRUE(ReadFileToString(alone + "/report/table1.json") ==
+              ReadFileToString(sweep + "/points/p001/report/table1.json"));
+  EXPECT_EQ(ReadJsonFile(sweep + "/points/p001/experiment.json")["thresholds_used"]["dong_max_deg"], 35.0);
+}
+
+TEST(Sweep, BadGridIsAOneLineError) {
+  EXPECT_EQ(test::ErrorOf([] { ParseSweepGrid("phi=1:2:1"); }),
+            "--grid: 'phi': expected one of don_max_deg, dong_max_deg, kmin_min, kmax_max");
+  EXPECT_EQ(test::ErrorOf([] { ParseSweepGrid("don_max_deg=20:10:5"); }),
+            "--grid: 'don_max_deg=20:10:5': expected lo <= hi and step > 0");
+  EXPECT_EQ(test::ErrorOf([] { ParseSweepGrid("don_max_deg=a"); }),
+            "--grid: 'don_max_deg=a': expected a number, got 'a'");
+  EXPECT_EQ(test::ErrorOf([] { ParseSweepGrid("don_max_deg=1,don_max_deg=2"); }),
+            "--grid: 'don_max_deg' given twice");
 }
 
 }  // namespace

@@ -1,0 +1,53 @@
+// trailpatch sweep CONFIG.json --grid KEY=LO:HI:STEP[,KEY=...] --out DIR [--point K | --summary]
+// The experiment at every point of a grid of thresholds, the human stage shared (study/sweep.h).
+#include <cstdio>
+#include <string>
+
+#include "commands.h"
+#include "trailpatch/study/sweep.h"
+#include "trailpatch/util/arg_parser.h"
+#include "trailpatch/util/error.h"
+
+namespace trailpatch {
+
+int RunSweepCommand(int argc, char** argv) {
+  ArgParser args("sweep", "CONFIG.json --grid dong_max_deg=20:40:5,don_max_deg=10:20:5 --out DIR");
+  args.SetPositionals(1, 1, "CONFIG.json: an experiment config (README \"Table I\")");
+  args.AddRequired("grid", "thresholds to vary: KEY=LO:HI:STEP or KEY=VALUE, comma-separated "
+                   "(keys don_max_deg, dong_max_deg, kmin_min, kmax_max)");
+  args.AddRequired("out", "output directory (base/, points/pNNN/, sweep.md, sweep.csv, sweep.json)");
+  args.AddOption("threads", "threads (-1: the config's, 0: all cores)", "-1");
+  args.AddOption("profile", "accurate or paper (default: the config's, else accurate)");
+  args.AddOption("point", "run only this grid point (a cluster array task); no summary");
+  args.AddFlag("summary", "only write the summary (every point must be done)");
+  args.AddFlag("points", "print the number of grid points");
+  if (!args.Parse(argc, argv)) return 0;
+  ExperimentOptions o;
+  o.profile = args.Has("profile") ? args.Get("profile") : "";
+  o.threads = static_cast<int>(args.GetInt("threads"));
+  o.version = TRAILPATCH_VERSION;
+  const std::vector<SweepAxis> grid = ParseSweepGrid(args.Get("grid"));
+  if (args.Has("points")) {
+    std::printf("%zu\n", SweepPoints(grid, args.Get("out")).size());
+    return 0;
+  }
+  if (args.Has("point") && args.Has("summary")) throw Error("trailpatch sweep: give --point or --summary, not both");
+  int point = -1;
+  if (args.Has("point")) {
+    const long long p = args.GetInt("point");
+    if (p < 0) throw Error("trailpatch sweep: --point must be >= 0");
+    point = static_cast<int>(p);
+  }
+  if (args.Has("summary")) point = -2;
+  const SweepResult r = RunSweep(args.positionals()[0], grid, args.Get("out"), o, point);
+  if (point >= 0) {
+    std::printf("sweep: point %d done in %s\n", point, r.points[static_cast<size_t>(point)].dir.c_str());
+    return 0;
+  }
+  std::printf("%s", r.table_md.c_str());
+  std::printf("sweep: %zu points; wrote %s/sweep.md, sweep.csv, sweep.json\n", r.points.size(),
+              args.Get("out").c_str());
+  return 0;
+}
+
+}  // namespace trailpatch
