@@ -23,6 +23,11 @@ void ArgParser::AddFlag(const std::string& name, const std::string& help) {
   order_.push_back(name);
 }
 
+void ArgParser::AddRepeated(const std::string& name, const std::string& help) {
+  specs_[name] = {help, "", false, false, true};
+  order_.push_back(name);
+}
+
 void ArgParser::SetPositionals(int min_count, int max_count, const std::string& help) {
   min_pos_ = min_count;
   max_pos_ = max_count;
@@ -61,6 +66,7 @@ bool ArgParser::Parse(int argc, char** argv) {
         value = argv[++i];
       }
       values_[name] = value;
+      all_values_[name].push_back(value);
     } else {
       positionals_.push_back(arg);
     }
@@ -97,12 +103,18 @@ long long ArgParser::GetInt(const std::string& name) const {
 
 bool ArgParser::Flag(const std::string& name) const { return Has(name); }
 
+std::vector<std::string> ArgParser::GetAll(const std::string& name) const {
+  const auto it = all_values_.find(name);
+  return it == all_values_.end() ? std::vector<std::string>{} : it->second;
+}
+
 std::string ArgParser::Help() const {
   std::string out = "usage: trailpatch " + command_ + " " + usage_ + "\n";
   if (!positional_help_.empty()) out += "  " + positional_help_ + "\n";
   for (const auto& name : order_) {
     const Spec& s = specs_.at(name);
     out += "  --" + name + (s.flag ? "" : " VALUE") + "\t" + s.help;
+    if (s.repeated) out += " (repeatable)";
     if (!s.fallback.empty()) out += " (default " + s.fallback + ")";
     if (s.required) out += " (required)";
     out += "\n";
