@@ -32,3 +32,14 @@ trailpatch_add_test(study_cli_accuracy_test
   SRCS cli_accuracy_test.cc
   DEPS trailpatch_util)
 add_dependencies(study_cli_accuracy_test trailpatch)
+
+# `experiment --slurm`: the generated batch scripts and sbatch commands (library, known answers).
+trailpatch_add_test(study_slurm_test
+  SRCS slurm_test.cc
+  DEPS trailpatch_study trailpatch_util)
+
+# `experiment --slurm --submit` on a real one-node Slurm cluster (test/slurm/cluster.sh): the
+# joined outputs against a one-machine run, and a resubmission that reruns only a lost piece.
+add_test(NAME slurm_experiment
+  COMMAND ${PROJECT_SOURCE_DIR}/test/slurm/slurm_experiment_test.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(slurm_experiment PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

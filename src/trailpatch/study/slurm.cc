@@ -64,10 +64,18 @@ SlurmScript Script(const SlurmOptions& o, const std::string& stage, bool array) 
   return s;
 }
 
-std::string Note(const char* stage, size_t pieces, int shards) {
-  return std::string("slurm: --shards ") + std::to_string(shards) + " is more than the " +
-         std::to_string(pieces) + " " + stage + " piece" + (pieces == 1 ? "" : "s") + ": " +
-         std::to_string(static_cast<size_t>(shards) - pieces) + " of its tasks will have nothing to do";
+// One line when N exceeds the pieces of a sharded stage (or of both); empty when it does not.
+std::string Note(size_t human, size_t automatic, int shards) {
+  const auto n = static_cast<size_t>(shards);
+  const bool h = human > 0 && n > human, a = automatic > 0 && n > automatic;
+  const std::string head = "slurm: --shards " + std::to_string(shards) + " is more than the ";
+  if (h && a)
+    return head + std::to_string(human) + " human and " + std::to_string(automatic) +
+           " auto pieces: their arrays' extra tasks will have nothing to do";
+  if (!h && !a) return "";
+  const size_t pieces = h ? human : automatic;
+  return head + std::to_string(pieces) + (h ? " human" : " auto") + " piece" + (pieces == 1 ? "" : "s") +
+         ": " + std::to_string(n - pieces) + " of its tasks will have nothing to do";
 }
 
 }  // namespace
@@ -106,9 +114,8 @@ SlurmPlan MakeSlurmPlan(const SlurmOptions& o) {
     previous = s.stage;
   }
   plan.commands.push_back("echo \"report job: $report\"");
-  const auto n = static_cast<size_t>(o.shards);
-  if (o.human_pieces > 0 && n > o.human_pieces) plan.notes.push_back(Note("human", o.human_pieces, o.shards));
-  if (o.auto_pieces > 0 && n > o.auto_pieces) plan.notes.push_back(Note("auto", o.auto_pieces, o.shards));
+  const std::string note = Note(o.human_pieces, o.auto_pieces, o.shards);
+  if (!note.empty()) plan.notes.push_back(note);
   return plan;
 }
 

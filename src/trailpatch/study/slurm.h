@@ -48,7 +48,7 @@ struct SlurmPlan {
   //   human=$(sbatch --parsable DIR/slurm/human.sbatch)
   //   thresholds=$(sbatch --parsable --dependency=afterok:$human DIR/slurm/thresholds.sbatch) ...
   std::vector<std::string> commands;
-  std::vector<std::string> notes;  // One line each, e.g. N larger than a stage's pieces.
+  std::vector<std::string> notes;  // One line each: N larger than a stage's pieces (at most one).
 };
 
 // Throws Check()'s errors.
