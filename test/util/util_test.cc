@@ -172,5 +172,17 @@ TEST(ArgParser, OptionsFlagsPositionalsAndErrors) {
             std::string::npos);
 }
 
+TEST(ArgParser, RepeatedOptionKeepsEveryValueInOrder) {
+  ArgParser p("demo", "X");
+  p.AddRepeated("sbatch-arg", "a");
+  p.AddOption("frames", "n", "300");
+  const char* argv[] = {"demo", "--sbatch-arg=--mem=8G", "--frames", "1", "--sbatch-arg", "--qos=low"};
+  ASSERT_TRUE(p.Parse(6, const_cast<char**>(argv)));
+  EXPECT_EQ(p.GetAll("sbatch-arg"), (std::vector<std::string>{"--mem=8G", "--qos=low"}));
+  EXPECT_TRUE(p.Has("sbatch-arg"));
+  EXPECT_TRUE(p.GetAll("frames").size() == 1 && p.GetAll("nothing").empty());
+  EXPECT_NE(p.Help().find("(repeatable)"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace trailpatch
