@@ -116,7 +116,8 @@ int RunSlurm(const ArgParser& args, const std::string& config, const std::string
 }  // namespace
 
 int RunExperimentCommand(int argc, char** argv) {
-  ArgParser args("experiment", "CONFIG.json --out DIR [--stage S [--shard K/N]] [--status]");
+  ArgParser args("experiment", "CONFIG.json --out DIR [--stage S [--shard K/N]] [--status] "
+                             "[--slurm --shards N [--submit|--dry-run]]");
   args.SetPositionals(1, 1, "CONFIG.json: recordings + annotations (see README)");
   args.AddRequired("out", "output directory");
   args.AddOption("threads", "threads (-1: the config's, 0: all cores)", "-1");
