@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.h"
+#include "slurm_args.h"
 #include "trailpatch/study/sweep.h"
 #include "trailpatch/util/arg_parser.h"
 #include "trailpatch/util/error.h"
@@ -21,12 +22,27 @@ int RunSweepCommand(int argc, char** argv) {
   args.AddOption("point", "run only this grid point (a cluster array task); no summary");
   args.AddFlag("summary", "only write the summary (every point must be done)");
   args.AddFlag("points", "print the number of grid points");
+  args.AddFlag("slurm", "write Slurm batch scripts to DIR/slurm: a job array over the grid points, "
+               "then the summary; print the sbatch commands");
+  AddSlurmOptions(&args);
   if (!args.Parse(argc, argv)) return 0;
   ExperimentOptions o;
   o.profile = args.Has("profile") ? args.Get("profile") : "";
   o.threads = static_cast<int>(args.GetInt("threads"));
   o.version = TRAILPATCH_VERSION;
   const std::vector<SweepAxis> grid = ParseSweepGrid(args.Get("grid"));
+  const std::string config = args.positionals()[0], out = args.Get("out");
+  if (args.Has("slurm")) {
+    for (const char* refused : {"point", "summary", "points"})
+      if (args.Has(refused)) throw Error(std::string("trailpatch sweep: --slurm cannot be given with --") + refused);
+    SlurmOptions so = SlurmOptionsFrom(args, "sweep", config, out, o);
+    so.sweep_grid = args.Get("grid");
+    so.shards = static_cast<int>(SweepPoints(grid, out).size());
+    so.Check();
+    return WriteOrSubmit(args, so, std::to_string(so.shards) + " grid points",
+                         "ls " + so.out + "/points/*/report/table1.json");
+  }
+  RefuseSlurmOptionsWithoutSlurm(args, "sweep");
   if (args.Has("points")) {
     std::printf("%zu\n", SweepPoints(grid, args.Get("out")).size());
     return 0;

@@ -214,5 +214,29 @@ TEST(Slurm, SbatchNotFoundMessage) {
             "README \"Running on a cluster\")");
 }
 
+// `sweep --slurm`: an array over the grid points, then the summary, afterok.
+TEST(Slurm, SweepPlanIsAPointsArrayThenTheSummary) {
+  SlurmOptions o = Options();
+  o.sweep_grid = "dong_max_deg=20:40:5,don_max_deg=10:20:5";
+  o.shards = 15;
+  o.cpus_per_task = 2;
+  const SlurmPlan p = MakeSlurmPlan(o);
+  ASSERT_EQ(p.scripts.size(), 2u);
+  EXPECT_EQ(p.scripts[0].stage, "points");
+  EXPECT_TRUE(p.scripts[0].array);
+  EXPECT_EQ(p.scripts[1].stage, "summary");
+  EXPECT_EQ(Lines(p.scripts[0].text, "#SBATCH --array"), (Strings{"#SBATCH --array=0-14"}));
+  EXPECT_EQ(Lines(p.scripts[0].text, "exec"),
+            (Strings{"exec /opt/tp/bin/trailpatch sweep /data/study/config.json --grid "
+                     "dong_max_deg=20:40:5,don_max_deg=10:20:5 --out /scratch/run1 --point "
+                     "\"$SLURM_ARRAY_TASK_ID\" --threads 2"}));
+  EXPECT_EQ(Lines(p.scripts[1].text, "exec"),
+            (Strings{"exec /opt/tp/bin/trailpatch sweep /data/study/config.json --grid "
+                     "dong_max_deg=20:40:5,don_max_deg=10:20:5 --out /scratch/run1 --summary --threads 2"}));
+  ASSERT_EQ(p.commands.size(), 3u);
+  EXPECT_EQ(p.commands[1], "summary=$(sbatch --parsable --dependency=afterok:$points /scratch/run1/slurm/summary.sbatch)");
+  EXPECT_EQ(p.commands[2], "echo \"summary job: $summary\"");
+}
+
 }  // namespace
 }  // namespace trailpatch

@@ -26,11 +26,19 @@ bool HasSpaceOrNewline(const std::string& s) {
 }
 bool HasNewline(const std::string& s) { return s.find_first_of("\n\r") != std::string::npos; }
 
-// The trailpatch command line of one stage; `shard` is the shell word after --shard.
+// The trailpatch command line of one stage; `shard` is the shell word after --shard (sweep:
+// after --point).
 std::string StageCommand(const SlurmOptions& o, const std::string& stage, const std::string& shard) {
-  std::string c = "exec " + ShellQuote(o.binary) + " experiment " + ShellQuote(o.config) + " --out " +
-                  ShellQuote(o.out) + " --stage " + stage;
-  if (!shard.empty()) c += " --shard " + shard;
+  std::string c;
+  if (o.sweep_grid.empty()) {
+    c = "exec " + ShellQuote(o.binary) + " experiment " + ShellQuote(o.config) + " --out " +
+        ShellQuote(o.out) + " --stage " + stage;
+    if (!shard.empty()) c += " --shard " + shard;
+  } else {
+    c = "exec " + ShellQuote(o.binary) + " sweep " + ShellQuote(o.config) + " --grid " +
+        ShellQuote(o.sweep_grid) + " --out " + ShellQuote(o.out) +
+        (shard.empty() ? std::string(" --summary") : " --point " + shard);
+  }
   if (o.cpus_per_task > 0) c += " --threads " + std::to_string(o.cpus_per_task);
   else if (o.threads >= 0) c += " --threads " + std::to_string(o.threads);
   if (!o.profile.empty()) c += " --profile " + ShellQuote(o.profile);
@@ -44,9 +52,14 @@ SlurmScript Script(const SlurmOptions& o, const std::string& stage, bool array) 
   s.array = array;
   std::string& t = s.text;
   t = "#!/bin/bash\n";
-  t += "# trailpatch experiment, stage " + stage + (array ? " (job array: task K runs shard K/" +
-       std::to_string(o.shards) + ")" : " (one step)") + ".\n";
-  t += "# Written by `trailpatch experiment --slurm`; submit in order human, thresholds, auto, report,\n";
+  if (o.sweep_grid.empty()) {
+    t += "# trailpatch experiment, stage " + stage + (array ? " (job array: task K runs shard K/" +
+         std::to_string(o.shards) + ")" : " (one step)") + ".\n";
+    t += "# Written by `trailpatch experiment --slurm`; submit in order human, thresholds, auto, report,\n";
+  } else {
+    t += "# trailpatch sweep, " + stage + (array ? " (job array: task K runs grid point K)" : " (one step)") + ".\n";
+    t += "# Written by `trailpatch sweep --slurm`; submit points, then summary\n";
+  }
   t += "# each --dependency=afterok on the one before (DIR/slurm/submit.sh does).\n";
   t += "#SBATCH --job-name=trailpatch-" + stage + "\n";
   t += "#SBATCH --output=" + o.out + "/slurm/" + stage + (array ? "-%A_%a.log" : "-%j.log") + "\n";
@@ -60,7 +73,10 @@ SlurmScript Script(const SlurmOptions& o, const std::string& stage, bool array) 
   if (o.cpus_per_task > 0) t += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
   for (const std::string& a : o.sbatch_args) t += "#SBATCH " + a + "\n";
   t += "set -eu\n";
-  t += StageCommand(o, stage, array ? "\"$SLURM_ARRAY_TASK_ID/" + std::to_string(o.shards) + "\"" : "") + "\n";
+  const std::string task = o.sweep_grid.empty()
+                               ? "\"$SLURM_ARRAY_TASK_ID/" + std::to_string(o.shards) + "\""
+                               : std::string("\"$SLURM_ARRAY_TASK_ID\"");
+  t += StageCommand(o, stage, array ? task : "") + "\n";
   return s;
 }
 
@@ -103,8 +119,11 @@ void SlurmOptions::Check() const {
 SlurmPlan MakeSlurmPlan(const SlurmOptions& o) {
   o.Check();
   SlurmPlan plan;
-  plan.scripts = {Script(o, "human", true), Script(o, "thresholds", false), Script(o, "auto", true),
-                  Script(o, "report", false)};
+  if (o.sweep_grid.empty())
+    plan.scripts = {Script(o, "human", true), Script(o, "thresholds", false), Script(o, "auto", true),
+                    Script(o, "report", false)};
+  else
+    plan.scripts = {Script(o, "points", true), Script(o, "summary", false)};
   std::string previous;
   for (const SlurmScript& s : plan.scripts) {
     std::string c = s.stage + "=$(sbatch --parsable";
@@ -113,7 +132,8 @@ SlurmPlan MakeSlurmPlan(const SlurmOptions& o) {
     plan.commands.push_back(c);
     previous = s.stage;
   }
-  plan.commands.push_back("echo \"report job: $report\"");
+  const std::string last = plan.scripts.back().stage;
+  plan.commands.push_back("echo \"" + last + " job: $" + last + "\"");
   const std::string note = Note(o.human_pieces, o.auto_pieces, o.shards);
   if (!note.empty()) plan.notes.push_back(note);
   return plan;

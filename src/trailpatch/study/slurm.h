@@ -29,6 +29,9 @@ struct SlurmOptions {
   std::vector<std::string> sbatch_args;  // One "#SBATCH ARG" line each, after the others.
   // Pieces per sharded stage (ExperimentPieces), for the note when N exceeds them; 0: unknown.
   size_t human_pieces = 0, auto_pieces = 0;
+  // Not empty: the plan is `trailpatch sweep --grid GRID`'s instead: points.sbatch, an array of
+  // `shards` tasks (one grid point each, --point K), then summary.sbatch afterok (--summary).
+  std::string sweep_grid;
 
   // One-line errors: relative paths, N < 1, a negative throttle or C, whitespace or newlines
   // where an #SBATCH line cannot hold them.
@@ -36,7 +39,7 @@ struct SlurmOptions {
 };
 
 struct SlurmScript {
-  std::string stage;  // human, thresholds, auto, report (the order they run in).
+  std::string stage;  // human, thresholds, auto, report (the order they run in); sweep: points, summary.
   std::string path;   // DIR/slurm/STAGE.sbatch.
   std::string text;
   bool array = false;

@@ -76,11 +76,7 @@ void OrderedParallelFor(size_t n, int threads, size_t window, Produce&& produce,
       consuming = false;
     }
   };
-  std::vector<std::thread> pool;
-  for (int k = 0; k < t - 1; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
+  RunWorkers(t, worker, error);
 }
 
 }  // namespace trailpatch

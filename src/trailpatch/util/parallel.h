@@ -19,6 +19,16 @@ inline int ResolveThreads(int threads) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
+// Runs `worker` on `t` threads, the caller's one of them, joins them and rethrows `error`.
+template <typename Worker>
+void RunWorkers(int t, Worker&& worker, const std::exception_ptr& error) {
+  std::vector<std::thread> pool;
+  for (int k = 0; k < t - 1; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
 template <typename Fn>
 void ParallelFor(size_t n, int threads, Fn&& fn) {
   const int t = std::min<int>(ResolveThreads(threads), static_cast<int>(std::max<size_t>(n, 1)));
@@ -42,11 +52,7 @@ void ParallelFor(size_t n, int threads, Fn&& fn) {
       }
     }
   };
-  std::vector<std::thread> pool;
-  for (int k = 0; k < t - 1; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
+  RunWorkers(t, worker, error);
 }
 
 }  // namespace trailpatch
