@@ -10,6 +10,7 @@
 #include "trailpatch/study/shards.h"
 #include "trailpatch/util/atomic_file.h"
 #include "trailpatch/util/error.h"
+#include "trailpatch/util/file_lock.h"
 #include "trailpatch/util/json_io.h"
 #include "trailpatch/util/strings.h"
 
@@ -212,8 +213,10 @@ SweepResult RunSweep(const std::string& config, const std::vector<SweepAxis>& gr
   const std::string base = out + "/base";
   if (point != -2) {
     {
-      // Every point needs the base: the first to get here makes it, the others wait and reuse it.
+      // Every point needs the base: the first task to get here makes it, the others wait for the
+      // lock and find its pieces done.
       MakeDirectories(out);
+      const DirectoryLock lock(out + "/base.lock");
       RunBase(config, base, eo);
     }
     for (size_t i = 0; i < points.size(); ++i) {
