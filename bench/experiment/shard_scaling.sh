@@ -21,6 +21,7 @@ JSON
   echo "$WORK/config_$1.json"
 }
 
+# Each piece_frames has its own DIR, so the first run there generates the data (untimed).
 printf "%-12s %6s %9s %11s %9s %11s %9s\n" piece_frames pieces human_s thresholds_s auto_s report_s total_s
 for pf in 514 128 32 8; do
   cfg=$(config "$pf")
@@ -35,5 +36,6 @@ for pf in 514 128 32 8; do
   printf "%-12s %6s %9s %11s %9s %11s %9s\n" "$pf" "$pieces" "$h" "$th" "$a" "$r" \
     "$(awk -v a="$h" -v b="$th" -v c="$a" -v d="$r" 'BEGIN { printf "%.2f", a + b + c + d }')"
 done
-t0=$(now); "$BIN" experiment "$(config 514)" --out "$WORK/one" > /dev/null 2>&1
-echo "one machine, no stages: $(since "$t0") s (data reused after the first run)"
+# The same study on one machine, no stages, its data already there (out_514's).
+t0=$(now); "$BIN" experiment "$(config 514)" --out "$WORK/out_514" > /dev/null 2>&1
+echo "one machine, no stages: $(since "$t0") s"
