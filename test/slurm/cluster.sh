@@ -97,6 +97,16 @@ ensure_munge_key() {
   chown munge:munge "$MUNGE_KEY"; chmod 0600 "$MUNGE_KEY"
 }
 
+# slurmd 22.05 initialises its cgroup plugin whatever the task and proctrack plugins are, so
+# it needs the machine's cgroup filesystem at /sys/fs/cgroup. Every machine has it; a chroot
+# whose /sys was bind-mounted without its submounts does not (and a cgroup2 mounted there by
+# hand clashes with a v1 host's hierarchy: "Hybrid mode is not supported").
+ensure_cgroup() {
+  awk '$2 ~ "^/sys/fs/cgroup" { found = 1 } END { exit !found }' /proc/mounts ||
+    die "slurmd needs the machine's cgroup filesystem at /sys/fs/cgroup, and none is mounted" \
+      "(in a chroot: mount --rbind /sys DIR/sys)"
+}
+
 start() {
   local d sock="$DIR/munge/munge.socket.2" t0=$SECONDS state=""
   check_tools
@@ -110,6 +120,7 @@ start() {
   done
   (( ${#sock} < 108 )) || die "DIR too long: munge socket path $sock exceeds 107 bytes"
   ensure_munge_key
+  ensure_cgroup
 
   # munged refuses a key not owned by its own user, so it runs as munge (like
   # the package's unit) with its socket, pid, log and seed in a munge-owned dir.
