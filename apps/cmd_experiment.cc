@@ -72,9 +72,7 @@ int RunExperimentCommand(int argc, char** argv) {
                              "[--slurm --shards N [--submit|--dry-run]]");
   args.SetPositionals(1, 1, "CONFIG.json: recordings + annotations (see README)");
   args.AddRequired("out", "output directory");
-  args.AddOption("threads", "threads (-1: the config's, 0: all cores)", "-1");
-  args.AddOption("profile", "accurate or paper: the patch model (default: the config's "
-                 "pipeline.profile, else accurate)");
+  AddExperimentOptions(&args);
   args.AddOption("stage", "run one stage: human, thresholds, auto or report (README \"Running on a cluster\")");
   args.AddOption("shard", "K/N: the Kth of N pieces of a sharded stage (human, auto)");
   args.AddFlag("status", "print which pieces and steps are done, missing, failed or stale");
@@ -84,10 +82,7 @@ int RunExperimentCommand(int argc, char** argv) {
   args.AddOption("shards", "with --slurm: N, the tasks of each job array");
   AddSlurmOptions(&args);
   if (!args.Parse(argc, argv)) return 0;
-  ExperimentOptions o;
-  o.profile = args.Has("profile") ? args.Get("profile") : "";
-  o.threads = static_cast<int>(args.GetInt("threads"));
-  o.version = TRAILPATCH_VERSION;
+  const ExperimentOptions o = ExperimentOptionsFrom(args);
   const std::string config = args.positionals()[0], out = args.Get("out");
   if (args.Has("slurm")) return RunSlurm(args, config, out, o);
   if (args.Has("shards")) throw Error("trailpatch experiment: --shards needs --slurm");

@@ -17,8 +17,7 @@ int RunSweepCommand(int argc, char** argv) {
   args.AddRequired("grid", "thresholds to vary: KEY=LO:HI:STEP or KEY=VALUE, comma-separated "
                    "(keys don_max_deg, dong_max_deg, kmin_min, kmax_max)");
   args.AddRequired("out", "output directory (base/, points/pNNN/, sweep.md, sweep.csv, sweep.json)");
-  args.AddOption("threads", "threads (-1: the config's, 0: all cores)", "-1");
-  args.AddOption("profile", "accurate or paper (default: the config's, else accurate)");
+  AddExperimentOptions(&args);
   args.AddOption("point", "run only this grid point (a cluster array task); no summary");
   args.AddFlag("summary", "only write the summary (every point must be done)");
   args.AddFlag("points", "print the number of grid points");
@@ -26,10 +25,7 @@ int RunSweepCommand(int argc, char** argv) {
                "then the summary; print the sbatch commands");
   AddSlurmOptions(&args);
   if (!args.Parse(argc, argv)) return 0;
-  ExperimentOptions o;
-  o.profile = args.Has("profile") ? args.Get("profile") : "";
-  o.threads = static_cast<int>(args.GetInt("threads"));
-  o.version = TRAILPATCH_VERSION;
+  const ExperimentOptions o = ExperimentOptionsFrom(args);
   const std::vector<SweepAxis> grid = ParseSweepGrid(args.Get("grid"));
   const std::string config = args.positionals()[0], out = args.Get("out");
   if (args.Has("slurm")) {

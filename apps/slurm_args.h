@@ -1,5 +1,5 @@
-// The --slurm options `experiment` and `sweep` share, and writing or submitting their plan
-// (study/slurm.h).
+// The options `experiment` and `sweep` share (--threads, --profile, --slurm's), and writing or
+// submitting their Slurm plan (study/slurm.h).
 #pragma once
 
 #include <cstdio>
@@ -12,6 +12,20 @@
 #include "trailpatch/util/error.h"
 
 namespace trailpatch {
+
+// --threads and --profile, which `experiment` and `sweep` both take, and their ExperimentOptions.
+inline void AddExperimentOptions(ArgParser* a) {
+  a->AddOption("threads", "threads (-1: the config's, 0: all cores)", "-1");
+  a->AddOption("profile", "accurate or paper: the patch model (default: the config's "
+               "pipeline.profile, else accurate)");
+}
+inline ExperimentOptions ExperimentOptionsFrom(const ArgParser& args) {
+  ExperimentOptions o;
+  o.profile = args.Has("profile") ? args.Get("profile") : "";
+  o.threads = static_cast<int>(args.GetInt("threads"));
+  o.version = TRAILPATCH_VERSION;
+  return o;
+}
 
 inline void AddSlurmOptions(ArgParser* a) {
   a->AddFlag("submit", "with --slurm: submit the scripts with sbatch, each afterok the one before");

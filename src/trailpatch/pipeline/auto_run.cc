@@ -85,9 +85,8 @@ AutoRun StreamAuto(const Recording& rec, const AutoRunOptions& o, AutoRunSink* s
     if (resume->frames_done > frames.size())
       throw Error("auto: the run to resume has more frames than are requested");
     first = resume->frames_done;
-    static_cast<StatusCounts&>(s) = resume->summary;
-    s.frames_processed = resume->summary.frames_processed;
-    s.frames_without_gravity = resume->summary.frames_without_gravity;
+    s = resume->summary;  // The done frames' counts; the rest add to them.
+    s.frames_requested = frames.size();
     out.bad_frames = resume->bad_frames;
   }
   sink->Begin(out);

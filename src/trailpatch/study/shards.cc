@@ -279,17 +279,18 @@ ReportInput JoinAuto(const Config& c, const Entry& e, const std::vector<std::str
   const std::string path = out + "/auto/" + e.name + "." + c.auto_format;
   size_t requested = 0;
   std::vector<AutoTable> heads;
+  // Headers and frame lists only (small queries): the frames themselves are read once, below.
   for (const std::string& f : files) {
-    heads.push_back(ReadAutoTable(f));
+    heads.push_back(ReadAutoTableHeader(f));
     requested += heads.back().run.summary.frames_requested;
   }
   std::unique_ptr<AutoRunSink> writer;
   std::vector<size_t> frames;
   if (c.auto_format == "sqlite") {
-    for (const std::string& f : files)
-      ReadAutoTable(f, [&](const FrameResult& r) { frames.push_back(r.frame); }, false);
-    for (const AutoTable& h : heads)
-      for (const BadFrame& b : h.run.bad_frames) frames.push_back(b.frame);
+    for (size_t k = 0; k < files.size(); ++k) {
+      for (const auto& [frame, patches] : ReadAutoTablePatchCounts(files[k])) frames.push_back(frame);
+      for (const BadFrame& b : heads[k].run.bad_frames) frames.push_back(b.frame);
+    }
     std::sort(frames.begin(), frames.end());
     writer = std::make_unique<AutoTableWriter>(path, frames, false);
   } else {

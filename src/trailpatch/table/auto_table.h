@@ -88,6 +88,10 @@ using AutoTablePatchFn = std::function<void(const FrameResult& frame, const Auto
 AutoTable ReadAutoTablePatches(const std::string& path, const AutoTablePatchFn& patch,
                                bool warn = true, const AutoTableFrames& range = {});
 
+// The header only (version, input, options, thresholds, bad frames, frames_requested, complete):
+// no frame is read, so the summary counts none.
+AutoTable ReadAutoTableHeader(const std::string& path);
+
 // Every frame the table holds with its patch count, in frame order (one small query).
 std::vector<std::pair<size_t, size_t>> ReadAutoTablePatchCounts(const std::string& path);
 

@@ -110,6 +110,10 @@ AutoTable ReadAutoTable(const std::string& path, const std::function<void(const 
   return ReadTable(path, frame, nullptr, warn, range);
 }
 
+AutoTable ReadAutoTableHeader(const std::string& path) {
+  return ReadTable(path, nullptr, nullptr, false, AutoTableFrames{0, 0});
+}
+
 AutoTable ReadAutoTablePatches(const std::string& path, const AutoTablePatchFn& patch, bool warn,
                                const AutoTableFrames& range) {
   return ReadTable(path, nullptr, patch, warn, range);
